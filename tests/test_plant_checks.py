@@ -168,16 +168,35 @@ def test_linear_limit_matches_the_bicycle_model(bench):
 
 
 # 5. released steering ----------------------------------------------------------------------
-def test_released_steering_settles_inside_its_friction_band(bench):
-    r = bench.run({"steering_wheel_angle_start": 20.0}, stop_time=5.0)
+def _swings(sw, per=10, n=None):
+    """Largest swing of each half second (10 points of 0.05 s)."""
+    n = n or len(sw) // per
+    return [float(np.ptp(sw[k:k + per])) for k in range(0, n * per, per)]
+
+
+def test_released_steering_dies_away_and_settles_near_straight_ahead(bench):
+    # the default steering: no Coulomb friction (road dither), centring stiffness, damping
+    r = bench.run({"steering_wheel_angle_start": 20.0}, stop_time=10.0)
+    sw = r["steering_wheel_angle"]
+    assert sw[0] == 20.0
+    swings = _swings(sw, n=14)
+    assert all(b <= a + 1e-9 for a, b in zip(swings, swings[1:]))  # every swing smaller
+    assert np.max(np.abs(sw[-20:] - sw[-1])) < 1e-3          # at rest for the last second
+    assert abs(sw[-1]) < 0.01                                 # where the symmetric van sits
+
+
+def test_released_steering_with_friction_settles_inside_its_friction_band(bench):
+    friction = {"steering_friction": 1.2, "steering_stiction": 1.5}
+    r = bench.run({**friction, "steering_wheel_angle_start": 20.0}, stop_time=5.0)
     sw, kp = r["steering_wheel_angle"], r["kingpin_moment"]
     assert sw[0] == 20.0
     assert np.max(np.abs(sw[-20:] - sw[-1])) < 1e-3          # at rest for the last second
     assert abs(sw[-1]) < 5.0                                  # returned toward the centre
-    # it stays where the kingpin moment at the steering wheel no longer beats the stiction
-    assert abs(kp[-1]) / 17.0 <= 1.5
-    # the motion dies away: each half-second's largest swing is smaller than the one before
-    swings = [np.ptp(sw[k:k + 10]) for k in range(0, 60, 10)]
+    # it stays where the kingpin and centring moments at the steering wheel no longer beat
+    # the stiction
+    centring = 1.5 * math.radians(sw[-1])
+    assert abs(kp[-1] / 17.0 - centring) <= 1.5
+    swings = _swings(sw, n=6)
     assert all(b <= a + 1e-9 for a, b in zip(swings, swings[1:]))
 
 
@@ -195,8 +214,11 @@ def test_co_simulation_agrees_with_model_exchange_under_cvode(bench):
     assert abs(cs) > 1.0 and abs(me - cs) < 1e-3
 
 
-@pytest.mark.parametrize("case", [CASE, {"steering_wheel_angle_start": 20.0}],
-                         ids=["asymmetric", "released-at-20-deg"])
+@pytest.mark.parametrize("case", [
+    CASE, {"steering_wheel_angle_start": 20.0},
+    {"steering_wheel_angle_start": 20.0, "steering_friction": 1.2, "steering_stiction": 1.5,
+     "solver_step": 0.0025}],
+    ids=["asymmetric", "released-at-20-deg", "released-at-20-deg-with-friction"])
 def test_halving_the_internal_step_moves_y_by_less_than_0_1_mm(bench, case):
     a = y_end(bench, case, t=10.0)
     b = y_end(bench, {**case, "solver_step": 0.00025}, t=10.0)
@@ -224,5 +246,6 @@ def test_diverging_run_returns_fmi2error_not_numbers(bench):
     # a stiff steering friction with the coarsest internal step makes RK4 unstable
     with pytest.raises(RunFailure, match=r"fmi2DoStep.*(diverged|range)"):
         bench.run({"steering_bristle_stiffness": 1e5, "solver_step": 0.01,
+                   "steering_friction": 1.2, "steering_stiction": 1.5,
                    "steering_wheel_angle_start": 20.0}, stop_time=2.0)
     bench.run({}, stop_time=0.1)

@@ -3,7 +3,8 @@
 Co-Simulation's RK4 cuts its step further while the LuGre friction slides (model.c,
 steering_pieces). These cases are the ones a fixed step gets wrong: a wheel released far from
 centre slides at up to 3.7 rad/s (bristle rate s0 |w| / g about 1,900 1/s, beyond RK4's 2.8/h at
-h = 2.5 ms) and then reverses through the Stribeck zone several times before it sticks.
+h = 5 ms) and then reverses through the Stribeck zone several times before it sticks. The
+default steering has no Coulomb friction (fmus/README.md), so every case here sets it.
 """
 
 from __future__ import annotations
@@ -14,9 +15,12 @@ from driftdoe.fmu import build_fmu
 from driftdoe.fmu.probe import PlantBench
 
 ASYMMETRIC = {"toe_fl": 0.04, "toe_fr": 0.18, "camber_fl": -0.3, "caster_fr": 1.8}
-RELEASES = [{**ASYMMETRIC, "steering_wheel_angle_start": 20.0},
-            {"steering_wheel_angle_start": -10.0},
-            {"steering_wheel_angle_start": 20.0, "steering_damping": 0.0}]
+# with Coulomb friction the step that passes these checks is 2.5 ms (fmus/README.md); the
+# frictionless default steering converges at 5 ms to 1e-7 mm
+FRICTION = {"steering_friction": 1.2, "steering_stiction": 1.5, "solver_step": 0.0025}
+RELEASES = [{**FRICTION, **ASYMMETRIC, "steering_wheel_angle_start": 20.0},
+            {**FRICTION, "steering_wheel_angle_start": -10.0},
+            {**FRICTION, "steering_wheel_angle_start": 20.0, "steering_damping": 0.0}]
 IDS = ["released-at-20-deg-asymmetric", "released-at-minus-10-deg", "released-undamped"]
 
 
@@ -33,7 +37,7 @@ def y10(bench, params) -> float:
 
 @pytest.mark.parametrize("case", RELEASES, ids=IDS)
 def test_released_steering_converges_in_the_internal_step(bench, case):
-    # default solver_step against a tenth of it, and a quarter of that again
+    # the friction's solver_step against a tenth of it, and a quarter of that again
     a, b = y10(bench, case), y10(bench, {**case, "solver_step": 0.00025})
     c = y10(bench, {**case, "solver_step": 0.0000625})
     assert abs(a - b) < 1e-4 and abs(b - c) < 1e-4
@@ -53,7 +57,7 @@ def test_released_steering_co_simulation_agrees_with_model_exchange(bench, case)
 def test_communication_step_does_not_change_a_released_run(bench):
     # the extra cuts depend on the state only: 0.05 s and 0.01 s communication steps, both
     # multiples of the 2.5 ms internal step, integrate the same way
-    case = {"steering_wheel_angle_start": 20.0}
+    case = {**FRICTION, "steering_wheel_angle_start": 20.0}
     a = bench.run(case, stop_time=5.0, step=0.05)["y"][-1]
     b = bench.run(case, stop_time=5.0, step=0.01)["y"][-1]
     assert abs(a - b) < 1e-9

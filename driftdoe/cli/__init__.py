@@ -37,6 +37,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "driftdoe.cli.stats_cmd",
     "driftdoe.cli.data_cmd",
     "driftdoe.cli.simulate_cmd",
+    "driftdoe.cli.calibrate_cmd",
 )
 
 for _name in _COMMAND_MODULES:

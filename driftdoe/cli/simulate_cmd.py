@@ -32,13 +32,17 @@ from driftdoe.cli._output import emit, format_option
               help="Also store each run's lateral displacement, decimated to --trace-step.")
 @click.option("--trace-step", "trace_step_s", type=float, default=0.5, show_default=True,
               help="Time step of the stored trace in s.")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False, path_type=str),
+              default=None, help="PARAMS.toml (driftdoe calibrate): values set on every run "
+                                 "whose design does not set them.")
 @click.option("--mapping", "mapping_file", type=click.Path(dir_okay=False, path_type=str),
               default=None, help="TOML file mapping our names to another FMU's variables.")
 @format_option
 def simulate(design: str, out: str, workers: int | None, executor: str, scheduler: str | None,
              lane_width_m: float, horizon_s: float, full_horizon: bool, step_s: float | None,
              trace: bool,
-             trace_step_s: float, mapping_file: str | None, fmt: str) -> None:
+             trace_step_s: float, params_file: str | None, mapping_file: str | None,
+             fmt: str) -> None:
     """Simulate every run of DESIGN (CSV or Parquet with run_id and FMU parameter columns)
     and write one result row per run to --out, with drift time, direction and censoring.
 
@@ -55,9 +59,14 @@ def simulate(design: str, out: str, workers: int | None, executor: str, schedule
         kwargs["step_s"] = step_s
     settings = SimSettings(**kwargs)
     mapping = load_mapping(mapping_file) if mapping_file else None
+    params = None
+    if params_file:
+        from driftdoe.calibration import load_params
+
+        params = load_params(params_file)
     progress = fmt != "json" and sys.stdout.isatty() and sys.stderr.isatty()
     summary = run_batch(design, out, settings, mapping=mapping, executor=executor,
-                        workers=workers, scheduler=scheduler, progress=progress)
+                        workers=workers, scheduler=scheduler, progress=progress, params=params)
     emit(summary.to_dict(), fmt)
 
 

@@ -16,9 +16,10 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 
-from driftdoe.errors import RunFailure
+from driftdoe.errors import InputError, RunFailure
 from driftdoe.fmu import generate
 
 FMU_NAME = "DriftVehicle"
@@ -94,11 +95,40 @@ def build_fmu(force: bool = False) -> Path:
     target = fmu_path()
     if not force and target.exists() and STAMP.exists() and STAMP.read_text().strip() == digest:
         return target
-    BUILD_DIR.mkdir(parents=True, exist_ok=True)
+    _compile_and_pack(generate.load_model(), generate.guid_for(digest), BUILD_DIR, target)
+    STAMP.write_text(digest + "\n")
+    return target
+
+
+def build_fmu_with_starts(starts: dict[str, float | bool], out: str | Path) -> Path:
+    """Build a copy of the plant whose start values are `starts` (a calibrated van that any FMI
+    tool runs with no set-up). Names and values must have been checked (params.check_values).
+    Its GUID is tied to the sources and the values, so it never passes for the default FMU."""
+    out = Path(out)
+    if out.suffix.lower() != ".fmu":
+        raise InputError(f"--out {out}: the FMU file must end in .fmu")
+    if not out.parent.is_dir():
+        raise InputError(f"--out {out}: folder {out.parent} does not exist")
     model = generate.load_model()
-    guid = generate.guid_for(digest)
+    known = {v.name for v in model.variables}
+    for name in starts:
+        if name not in known:
+            raise InputError(f"start value for {name!r}: not a variable of {FMU_NAME}")
+    variables = tuple(replace(v, start=starts[v.name]) if v.name in starts else v
+                      for v in model.variables)
+    model = replace(model, variables=variables)
+    h = hashlib.sha256(source_digest().encode())
+    for name in sorted(starts):
+        h.update(f"{name}={starts[name]!r};".encode())
+    with tempfile.TemporaryDirectory(prefix="driftvehicle-build-") as tmp:
+        _compile_and_pack(model, generate.guid_for(h.hexdigest()), Path(tmp), out)
+    return out
+
+
+def _compile_and_pack(model, guid: str, build_dir: Path, target: Path) -> None:
+    build_dir.mkdir(parents=True, exist_ok=True)
     sources = list(C_SOURCES)
-    gen_dir = BUILD_DIR / "gen"
+    gen_dir = build_dir / "gen"
     gen_dir.mkdir(exist_ok=True)
     (gen_dir / GENERATED_HEADER).write_text(generate.c_header(model, guid))
     xml = generate.model_description_xml(model, guid, sources)
@@ -107,7 +137,7 @@ def build_fmu(force: bool = False) -> Path:
     lib_ext = {"linux": ".so", "darw": ".dylib", "win": ".dll"}
     plat = _platform_dir()
     ext = next(v for k, v in lib_ext.items() if plat.startswith(k))
-    lib = BUILD_DIR / f"{FMU_NAME}{ext}"
+    lib = build_dir / f"{FMU_NAME}{ext}"
     cc = _compiler()
     cmd = [cc, *OPT_FLAGS, "-shared", "-fPIC", "-std=c99", "-D_DEFAULT_SOURCE", "-Wall",
            f"-I{gen_dir}", f"-I{generate.MODEL_DIR}", f"-I{_fmi_headers_dir()}",
@@ -120,7 +150,8 @@ def build_fmu(force: bool = False) -> Path:
         first = next((ln for ln in proc.stderr.splitlines() if "error" in ln), proc.stderr.strip())
         raise RunFailure(f"compiling {FMU_NAME} failed ({cc} exit {proc.returncode}): {first}")
 
-    with tempfile.NamedTemporaryFile(dir=FMUS_DIR, suffix=".fmu.partial", delete=False) as tmp:
+    with tempfile.NamedTemporaryFile(dir=target.parent, suffix=".fmu.partial",
+                                     delete=False) as tmp:
         tmp_path = Path(tmp.name)
     try:
         with zipfile.ZipFile(tmp_path, "w", zipfile.ZIP_DEFLATED) as z:
@@ -133,5 +164,3 @@ def build_fmu(force: bool = False) -> Path:
         os.replace(tmp_path, target)
     finally:
         tmp_path.unlink(missing_ok=True)
-    STAMP.write_text(digest + "\n")
-    return target

@@ -59,8 +59,13 @@ class PlantBench:
         self._fresh = True
 
     def run(self, parameters: dict[str, float | bool] | None = None, stop_time: float = 30.0,
-            step: float = 0.05, inputs: dict[str, float] | None = None) -> dict[str, np.ndarray]:
-        """One run from t = 0: outputs at every communication point (including t = 0)."""
+            step: float = 0.05, inputs: dict[str, float] | None = None,
+            stop_abs_y: float | None = None) -> dict[str, np.ndarray]:
+        """One run from t = 0: outputs at every communication point (including t = 0).
+
+        stop_abs_y: end the run at the first communication point where |y| reaches it (the
+        lane crossing of a drift run; "y" must be among the outputs).
+        """
         f = self._fmu
         self.messages.clear()
         try:
@@ -80,9 +85,14 @@ class PlantBench:
             n = int(round(stop_time / step))
             data = np.empty((n + 1, len(vrs)))
             data[0] = f.getReal(vrs)
+            iy = self.outputs.index("y") if stop_abs_y is not None else -1
             for k in range(n):
                 f.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
                 data[k + 1] = f.getReal(vrs)
+                if iy >= 0 and abs(data[k + 1, iy]) >= stop_abs_y:
+                    n = k + 1
+                    data = data[:n + 1]
+                    break
         except Exception as exc:  # fmpy raises FMICallException on fmi2Error
             raise RunFailure(f"DriftVehicle: {exc}; {' | '.join(self.messages)}") from None
         out = {name: data[:, i] for i, name in enumerate(self.outputs)}

@@ -67,14 +67,28 @@ class ToleranceStudyStage(_SimulationOptions):
     alpha: float = Field(default=0.05, gt=0, lt=1)
 
 
+class ValidationStage(_Strict):
+    """The plant calibrated on some road-tested vans and predicting the others, with baselines."""
+
+    kind: Literal["validation"]
+    name: str = Field(default="validation", pattern=r"^[A-Za-z0-9_-]+$")
+    title: str = "Does the plant predict the road?"
+    path: Path | None = None
+    cv: str = Field(default="kfold:3", pattern=r"^(loo|kfold:[0-9]+)$")
+    seed: int = 1
+    rear_sides: Literal["mirrored", "as-printed"] = "mirrored"
+    workers: int | None = Field(default=None, ge=1)
+
+
 StageConfig = Annotated[Union[RoadtestStage, ThesisStatisticsStage, ToleranceStudyStage,
-                              PlantVsRoadtestStage], Field(discriminator="kind")]
+                              PlantVsRoadtestStage, ValidationStage], Field(discriminator="kind")]
 
 
 class PipelineConfig(_Strict):
     title: str
     description: str = ""
     out: Path | None = Field(default=None, description="output folder; default reports/<file stem>")
+    params: Path | None = Field(default=None, description="PARAMS.toml set on every plant run")
     stages: list[StageConfig] = Field(min_length=1)
 
 

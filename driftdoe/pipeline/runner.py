@@ -32,6 +32,7 @@ class StageContext:
     settings: dict[str, Any] = field(default_factory=dict)
     artifacts: list[str] = field(default_factory=list)
     shared: dict[str, Any] = field(default_factory=dict)  # results handed from stage to stage
+    params: Any = None  # the pipeline's `params` (a calibration.ParamSet), set on every run
 
     def record_input(self, path: Path) -> None:
         self.inputs[str(path)] = sha256_of(path)
@@ -67,12 +68,24 @@ def run_pipeline(pipeline_file: str | Path, *, out: str | Path | None = None) ->
 
     pipeline_file = Path(pipeline_file)
     config: PipelineConfig = load_pipeline(pipeline_file)
+    params = None
+    if config.params is not None:  # checked against the FMU before anything is written
+        from driftdoe.calibration import load_params
+        from driftdoe.errors import InputError
+
+        try:
+            params = load_params(config.params)
+        except InputError as exc:
+            raise InputError(f"{pipeline_file}, key params: {exc}") from None
     out_dir = Path(out) if out is not None else (config.out or Path("reports") / pipeline_file.stem)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     started = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-    ctx = StageContext(out_dir=out_dir)
+    ctx = StageContext(out_dir=out_dir, params=params)
     ctx.record_input(pipeline_file)
+    if config.params is not None:
+        ctx.record_input(config.params)
+        ctx.settings["params"] = {"file": str(config.params), "values": params.values}
     sections: list[Section] = [run_stage(stage, ctx) for stage in config.stages]
 
     manifest = {

@@ -8,18 +8,11 @@ import html
 from pathlib import Path
 from typing import Any, Callable
 
+from driftdoe.calibration.fleet import ROADTEST_TO_PLANT
 from driftdoe.pipeline.config import (PlantVsRoadtestStage, RoadtestStage, ThesisStatisticsStage,
-                                      ToleranceStudyStage)
+                                      ToleranceStudyStage, ValidationStage)
 from driftdoe.report import Section, figure_svg, table_html
 
-# Road-test column -> plant parameter (LH is the left wheel; the plant names wheels fl/fr/rl/rr).
-ROADTEST_TO_PLANT = {
-    "front_toe_lh": "toe_fl", "front_toe_rh": "toe_fr",
-    "front_camber_lh": "camber_fl", "front_camber_rh": "camber_fr",
-    "front_caster_lh": "caster_fl", "front_caster_rh": "caster_fr",
-    "rear_toe_lh": "toe_rl", "rear_toe_rh": "toe_rr",
-    "rear_camber_lh": "camber_rl", "rear_camber_rh": "camber_rr",
-}
 _BAND_COLOURS = {"reject": "#d93025", "acceptable": "#f0b400", "good": "#188038"}
 _TWO_LEVEL = ("full2", "fracfact", "pb")
 
@@ -130,7 +123,7 @@ def _simulate(design_file: Path, *, name: str, stage: Any, ctx: Any):
                            stop_at_crossing=stage.stop_at_crossing)
     results_file = design_file.with_name("results.parquet")
     batch = simulate(design_file, results_file, settings, executor=stage.executor,
-                     workers=stage.workers)
+                     workers=stage.workers, params=ctx.params)
     ctx.settings.setdefault(name, {})["simulation"] = settings.to_dict()
     ctx.artifacts += [str(design_file), str(results_file)]
     return batch, pd.read_parquet(results_file), results_file
@@ -218,19 +211,59 @@ def _plant_vs_roadtest(stage: PlantVsRoadtestStage, ctx: Any) -> Section:
     hi = float(max(measured.max(), simulated[both].max(initial=0.0)))
     ax.plot([0, hi], [0, hi], color="#8c8c8c", lw=1, label="simulated = measured")
     ax.set_xlabel("road test: drift time per lane change [s]")
-    ax.set_ylabel("plant FMU, nominal parameters [s]")
+    ax.set_ylabel("plant FMU [s]" + (", calibrated" if ctx.params is not None else
+                                     ", default parameters"))
     ax.legend(frameon=False, fontsize=8)
+    which = (f"the calibration {html.escape(ctx.params.source)} (fleet-wide values, fitted "
+             f"on these same vehicles: in sample; the validation section has the honest "
+             f"out-of-sample figures)" if ctx.params is not None else
+             "its default (uncalibrated) vehicle, tyre and steering parameters")
     text = (f"<p>Each of the {len(road)} road-tested vehicles' measured alignment simulated on "
-            f"the plant with its default (uncalibrated) vehicle, tyre and steering parameters, "
+            f"the plant with {which}, "
             f"{stage.horizon_s:g} s hands off at 80 km/h, no crown or wind. {batch.ok} runs ok, "
             f"{batch.failed} failed; {int((~both).sum())} did not change lane within the horizon "
             f"or failed. Squared correlation of simulated and measured drift time over the "
             f"{int(both.sum())} that did: R-sq = {r2:.3f} (the thesis reports 0.45 for its "
-            f"ADAMS model, Figure 3.20). The plant is not calibrated here; the road tests also "
-            f"carry crown, wind and tyre effects that no alignment explains.</p>")
+            f"ADAMS model, Figure 3.20). The plant alone has no road noise: a van whose "
+            f"alignment pull is near zero is predicted far slower than any road test.</p>")
     return Section(title=stage.title, html=text, notes=_failure_notes(results),
                    figures=[figure_svg(fig, "Simulated against measured drift time per lane "
                                             "change, one point per vehicle.")])
+
+
+def _validation(stage: ValidationStage, ctx: Any) -> Section:
+    from driftdoe import data
+    from driftdoe.calibration import validate_roadtest
+    from driftdoe.calibration.plots import per_vehicle, predicted_vs_measured
+
+    path = stage.path or data.ROADTEST_CSV
+    ctx.record_input(path)
+    v = validate_roadtest(path, cv=stage.cv, rear_sides=stage.rear_sides, base=ctx.params,
+                          seed=stage.seed, workers=stage.workers)
+    folder = ctx.out_dir / stage.name
+    folder.mkdir(parents=True, exist_ok=True)
+    table = folder / "predictions.csv"
+    v.per_vehicle().to_csv(table, index=False)
+    ctx.artifacts.append(str(table))
+    ctx.settings[stage.name] = {"cv": stage.cv, "seed": stage.seed,
+                                "rear_sides": stage.rear_sides}
+    ctx.shared["validation"] = v
+    s = v.score
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(11, 3.8))
+    per_vehicle(v, ax=ax)
+    fig2, ax2 = plt.subplots(figsize=(5.2, 4.4))
+    predicted_vs_measured(v, ax=ax2)
+    lead = (f"<p>Out of sample, the calibrated plant predicts the road-test drift times with "
+            f"R-sq {s['r2']:.2f} (1 - SSE/SST on held-out seconds; trend-line R-sq "
+            f"{s['r2_trend']:.2f}, the measure of the thesis' Figure 3.20, where its ADAMS model "
+            f"reached 0.45 in sample), RMSE {s['rmse_s']:.2f} s, and {s['coverage_90']:.0%} "
+            f"of the vans inside their 90 % prediction interval. Every fold calibrates on its "
+            f"own training vans only.</p>")
+    return Section(title=stage.title, html=lead + v.to_html(), figures=[
+        figure_svg(fig, "Drift time per vehicle: road test and held-out prediction with its "
+                        "90 % interval (after the thesis' Figure 3.19)."),
+        figure_svg(fig2, "Held-out prediction against road test (after Figure 3.20).")])
 
 
 _STAGES: dict[str, Callable[[Any, Any], Section]] = {
@@ -238,6 +271,7 @@ _STAGES: dict[str, Callable[[Any, Any], Section]] = {
     "thesis-statistics": _thesis_statistics,
     "tolerance-study": _tolerance_study,
     "plant-vs-roadtest": _plant_vs_roadtest,
+    "validation": _validation,
 }
 
 

@@ -78,8 +78,12 @@ def _executor(kind: str, plant, settings: SimSettings, workers: int, scheduler: 
 def simulate(design: str | Path, out: str | Path, settings: SimSettings | None = None, *,
              mapping: PlantMapping | None = None, executor: str = "local",
              workers: int | None = None, scheduler: str | None = None,
-             progress: bool = False) -> BatchSummary:
-    """Run every run of `design` not yet in `out`'s journal, then write `out`."""
+             progress: bool = False, params=None) -> BatchSummary:
+    """Run every run of `design` not yet in `out`'s journal, then write `out`.
+
+    params: a driftdoe.calibration.ParamSet (--params): its values are set on every run whose
+    design does not set that variable itself (a design column wins).
+    """
     from tqdm import tqdm
 
     from driftdoe.versions import versions
@@ -104,7 +108,7 @@ def simulate(design: str | Path, out: str | Path, settings: SimSettings | None =
         early = prelaunch(workers)
     try:
         return _batch(design, out, settings, mapping, executor, workers, scheduler, progress,
-                      started, early)
+                      started, early, params)
     finally:
         if early:
             release(early)  # the ones no pool took (none, unless we stopped early)
@@ -112,7 +116,7 @@ def simulate(design: str | Path, out: str | Path, settings: SimSettings | None =
 
 def _batch(design: Path, out: Path, settings: SimSettings, mapping: PlantMapping | None,
            executor: str, workers: int, scheduler: str | None, progress: bool,
-           started: float, early: list) -> BatchSummary:
+           started: float, early: list, params=None) -> BatchSummary:
     from tqdm import tqdm
 
     from driftdoe.versions import versions
@@ -120,6 +124,11 @@ def _batch(design: Path, out: Path, settings: SimSettings, mapping: PlantMapping
     mapping = mapping or default_mapping()
     plant = load_plant(mapping)
     frame = read_design(design)
+    if params is not None:  # constant columns: part of the design's fingerprint, so a results
+        # file is never resumed under other values
+        for name, value in params.values.items():
+            if name not in frame.columns:
+                frame[name] = value
     extra = store.TRACE_COLUMNS if settings.trace else ()
     bound = bind_design(frame, plant, design, reserved=(*store.RESULT_COLUMNS, *extra),
                         step_s=settings.step_s, horizon_s=settings.horizon_s)
@@ -128,7 +137,8 @@ def _batch(design: Path, out: Path, settings: SimSettings, mapping: PlantMapping
     manifest = {
         "key": store.fingerprint_key(fingerprint), "fingerprint": fingerprint,
         "inputs": {"design": str(design), "design_seed": _design_seed(design, frame),
-                   "mapping": mapping.source, "fmu": plant.fmu_name},
+                   "mapping": mapping.source, "fmu": plant.fmu_name,
+                   "params": params.source if params is not None else None},
         "fmu_sha256_contents": plant.digest, "settings": settings.to_dict(),
         "set_columns": bound.set_columns, "passthrough_columns": bound.passthrough,
         "versions": versions()}

@@ -244,7 +244,8 @@ void dv_derivatives(dv_model *m)
     double dz = 0.0, Tf = 0.0, dw = 0.0;
     if (!locked) {
         Tf = lugre(m, w, P(friction_bristle), &dz);
-        dw = (P(driver_torque) + kingpin / P(steering_ratio) - P(steering_damping) * w - Tf)
+        dw = (P(driver_torque) + kingpin / P(steering_ratio) - P(steering_damping) * w
+              - P(steering_centring_stiffness) * th - Tf)
              / P(steering_inertia);
     }
     P(der_steering_wheel_angle_rad) = w;

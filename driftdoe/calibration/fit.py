@@ -1,0 +1,258 @@
+"""Calibration of the plant's fleet-wide parameters against road-tested drift times.
+
+What is estimated: the few parameters the road tests leave open and that are the same for every
+van of the fleet (the test road's crown, the steering's centring stiffness, the rear axle steer
+per degree of rear camber difference, the tyre's camber thrust and camber torque scales), and
+the road's own random pull. Nothing per vehicle: each van's own alignment is its measured one.
+
+The road's pull. A van under a constant lateral pull a (m/s^2) changes one lane W in
+t = sqrt(2 W / |a|); the plant gives each van's pull from its alignment (its drift time read as
+the equivalent constant pull a = 2 W / t^2). On the road a van also meets pulls the plant does
+not know and that change from run to run (crown along the road, wind, tyre pressures); with an
+RMS of a_n, the pull a van shows is about sqrt(a^2 + a_n^2), so the road-test time predicted is
+
+    t_road = sqrt(2 W / sqrt(a^2 + a_n^2))
+
+finite where a van's alignment pull crosses zero (the plant then says "infinitely long"; the
+road says "about sqrt(2 W / a_n)"). That is what made fits on seconds generalise badly: a few
+held-out vans predicted at 40 s or censored. With a_n estimated, the objective is least squares
+on seconds, the scale the verdicts (7 s, 10 s) and the thesis' R-sq live on; the printed times
+are whole seconds, and their rounding (sd 0.29 s) is part of the residual.
+
+Search: scipy.optimize.least_squares (trust-region reflective, within physical bounds), the
+plant's Jacobian by forward differences (one plant run of every van per parameter), a_n's
+column analytic. Multi-start by screening: the objective is evaluated at every start (the
+crown's two signs are separate basins: the fleet drifting left or right) and the search runs
+from the best. The starts do not depend on the data, so a cross-validation fold starts where the
+full calibration did, and the plant runs at the starts are shared between folds through the
+FleetPlant cache.
+
+Uncertainty: the Jacobian covariance s^2 (J'J)^-1 at the optimum, s^2 = SSE / (n - p). The
+predicted times are close to linear in these parameters over their uncertainty, the optimiser
+has J already, and a bootstrap or MCMC would cost hundreds of calibrations of 65 plant runs
+each; `driftdoe validate` shows the spread of each estimate over its folds beside it.
+Prediction intervals add the residual variance s^2 (road noise and what the plant misses) to
+the parameters' g' cov g, Student t with n - p degrees of freedom.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.stats import t as student_t
+
+from driftdoe.calibration.fleet import LANE_WIDTH_M, FleetPlant, FleetPrediction
+
+OBJECTIVE = ("least squares of measured - predicted drift time (s per lane change); predicted "
+             "= sqrt(2W / sqrt(a^2 + a_n^2)), a the plant's pull, a_n the road's RMS pull")
+ROAD_NOISE = "road_noise_pull"  # a_n, m/s^2: estimated with the plant, not an FMU variable
+ROAD_NOISE_BOUNDS = (1e-4, 0.2)
+ROAD_NOISE_START = 0.02
+
+
+def pull_of_time(t_s, lane_width_m: float = LANE_WIDTH_M) -> np.ndarray:
+    """Equivalent constant pull |a| = 2 W / t^2 (m/s^2); 0 for an infinite time."""
+    t = np.asarray(t_s, float)
+    with np.errstate(divide="ignore"):
+        return np.where(np.isfinite(t), 2.0 * lane_width_m / t ** 2, 0.0)
+
+
+def road_time(pull, a_noise: float, lane_width_m: float = LANE_WIDTH_M) -> np.ndarray:
+    """Drift time a van of alignment pull `pull` shows on a road of RMS random pull a_noise."""
+    return np.sqrt(2.0 * lane_width_m / np.sqrt(np.asarray(pull, float) ** 2 + a_noise ** 2))
+
+
+@dataclass(frozen=True)
+class Estimated:
+    """One fleet-wide parameter to estimate: search bounds, start and unit."""
+
+    name: str
+    low: float
+    high: float
+    start: float
+    unit: str
+    why: str
+
+
+# Bounds are physical ranges, narrower than the FMU's min/max where physics says so.
+DEFAULT_ESTIMATED = (
+    Estimated("road_crown", -2.0, 2.0, 0.0, "deg",
+              "test road cross-slope (0 to 3.5 %), with a front-axle residual it is one common pull"),
+    Estimated("steering_centring_stiffness", 0.0, 20.0, 1.5, "N.m/rad",
+              "how far a kingpin-moment imbalance turns the released steering"),
+    Estimated("rear_axle_steer_coupling", -3.0, 3.0, 0.0, "deg/deg",
+              "leaf-spring axle steer per degree of half the rear camber difference"),
+    Estimated("tyre_camber_scale", 0.0, 2.0, 1.0, "1",
+              "camber thrust of the 195/65R15 against the PAC2002 source set"),
+    Estimated("tyre_camber_torque_scale", 0.0, 2.0, 1.0, "1",
+              "camber aligning torque against the source set"),
+)
+# The crown's sign decides which way the fleet drifts: a start on each side.
+DEFAULT_STARTS = ({"road_crown": 0.5}, {"road_crown": -0.5})
+
+
+@dataclass
+class TimeFit:
+    """A least-squares fit of a pull model (the plant, or a baseline) to drift times."""
+
+    x: np.ndarray  # the model's parameters, then a_n last
+    cov: np.ndarray
+    s: float  # residual sd (s)
+    dof: int
+    pull: np.ndarray  # signed pull at x, every vehicle
+    jac: np.ndarray  # d t_road / d x at x, every vehicle
+    train_index: np.ndarray
+    evaluations: int
+
+    @property
+    def a_noise(self) -> float:
+        return float(self.x[-1])
+
+    def predicted(self) -> np.ndarray:
+        return road_time(self.pull, self.a_noise)
+
+    def interval(self, level: float = 0.90) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Predicted drift time and its `level` prediction interval (s), every vehicle."""
+        t = self.predicted()
+        var = self.s ** 2 + np.einsum("ij,jk,ik->i", self.jac, self.cov, self.jac)
+        half = student_t.ppf(0.5 + level / 2.0, self.dof) * np.sqrt(var)
+        return t, np.maximum(t - half, 0.0), t + half
+
+
+def fit_times(pull: Callable[[np.ndarray], np.ndarray], starts: list[np.ndarray],
+              lo: np.ndarray, hi: np.ndarray, scale: np.ndarray, t_measured: np.ndarray,
+              train_index: np.ndarray, *,
+              pull_jacobian: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
+              ) -> TimeFit:
+    """Least squares of t_measured[train_index] - road_time(pull(x), a_n) over (x, a_n)."""
+    idx = np.asarray(train_index)
+    t_obs = np.asarray(t_measured, float)
+    lo = np.append(lo, ROAD_NOISE_BOUNDS[0])
+    hi = np.append(hi, ROAD_NOISE_BOUNDS[1])
+    scale = np.append(scale, ROAD_NOISE_START)
+    count = [0]
+    memo: dict[bytes, np.ndarray] = {}
+
+    def pull_at(x) -> np.ndarray:
+        key = np.asarray(x, float).tobytes()
+        if key not in memo:
+            count[0] += 1
+            memo[key] = np.asarray(pull(np.asarray(x, float)), float)
+        return memo[key]
+
+    def residuals(v):
+        return t_obs[idx] - road_time(pull_at(v[:-1])[idx], v[-1])
+
+    def dpull(x, a):
+        if pull_jacobian is not None:
+            return pull_jacobian(x, a)
+        J = np.empty((len(a), len(x)))
+        for j in range(len(x)):
+            h = 1e-3 * scale[j]
+            step = h if x[j] + h <= hi[j] else -h
+            xj = x.copy()
+            xj[j] += step
+            J[:, j] = (pull_at(xj) - a) / step
+        return J
+
+    def jac_all(v):
+        """d t_road / d v for every vehicle: chain rule through the pull, a_n analytic."""
+        x, an = v[:-1], v[-1]
+        a = pull_at(x)
+        q = a ** 2 + an ** 2
+        t = road_time(a, an)
+        dt_dq = -0.25 * t / q  # t = sqrt(2W) q^(-1/4)
+        return np.column_stack([(dt_dq * 2 * a)[:, None] * dpull(x, a), dt_dq * 2 * an])
+
+    scored = []
+    for x0 in starts:
+        v0 = np.clip(np.append(x0, ROAD_NOISE_START), lo, hi)
+        scored.append((float(np.sum(residuals(v0) ** 2)), v0))
+    v0 = min(scored, key=lambda c: c[0])[1]
+    fit = least_squares(residuals, v0, jac=lambda v: -jac_all(v)[idx], bounds=(lo, hi),
+                        x_scale=scale, xtol=1e-3, ftol=1e-3, gtol=1e-8)
+    J = jac_all(fit.x)
+    dof = max(len(idx) - len(fit.x), 1)
+    s2 = float(np.sum(fit.fun ** 2) / dof)
+    cov = s2 * np.linalg.pinv(J[idx].T @ J[idx])
+    return TimeFit(x=fit.x, cov=cov, s=float(np.sqrt(s2)), dof=dof, pull=pull_at(fit.x[:-1]),
+                   jac=J, train_index=idx, evaluations=count[0])
+
+
+@dataclass
+class Calibration:
+    """The plant's estimate, its covariance and the fit on the training vehicles."""
+
+    names: list[str]  # the plant's parameters, then road_noise_pull
+    bounds: list[tuple[float, float]]
+    fit: TimeFit
+    prediction: FleetPrediction  # the plant at the estimate, every vehicle of the fleet
+    starts: list[dict]
+    fixed: dict = field(default_factory=dict)
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.fit.x
+
+    @property
+    def cov(self) -> np.ndarray:
+        return self.fit.cov
+
+    @property
+    def values(self) -> dict[str, float]:
+        return {n: float(v) for n, v in zip(self.names, self.fit.x)}
+
+    @property
+    def plant_values(self) -> dict[str, float | bool]:
+        """What to set on the FMU: the fixed values and the estimated plant parameters."""
+        return {**self.fixed, **{n: v for n, v in self.values.items() if n != ROAD_NOISE}}
+
+    @property
+    def sd(self) -> np.ndarray:
+        return np.sqrt(np.clip(np.diag(self.fit.cov), 0.0, None))
+
+    def at_bound(self) -> list[str]:
+        return [n for n, v, (lo, hi) in zip(self.names, self.fit.x, self.bounds)
+                if min(v - lo, hi - v) <= 1e-6 * max(1.0, hi - lo)]
+
+    def interval(self, level: float = 0.90):
+        return self.fit.interval(level)
+
+
+def signed_pull(prediction: FleetPrediction) -> np.ndarray:
+    """The plant's drift times as equivalent constant pulls, + to the left."""
+    a = pull_of_time(prediction.drift_time_s)
+    return np.where(prediction.direction == "left", a, -a)
+
+
+def _x_scale(est: tuple[Estimated, ...]) -> np.ndarray:
+    return np.array([max(0.1 * (e.high - e.low), 1e-3) for e in est])
+
+
+def calibrate(plant: FleetPlant, t_measured: np.ndarray, *,
+              train_index: np.ndarray | None = None,
+              estimated: tuple[Estimated, ...] = DEFAULT_ESTIMATED,
+              starts: tuple[dict, ...] = DEFAULT_STARTS,
+              fixed: dict | None = None) -> Calibration:
+    """Estimate `estimated` and the road's pull on the vehicles at `train_index` (default all)."""
+    fixed = dict(fixed or {})
+    t_measured = np.asarray(t_measured, float)
+    idx = np.arange(len(t_measured)) if train_index is None else np.asarray(train_index)
+    names = [e.name for e in estimated]
+    lo = np.array([e.low for e in estimated])
+    hi = np.array([e.high for e in estimated])
+
+    def values(x) -> dict:
+        return {**fixed, **{n: float(v) for n, v in zip(names, x)}}
+
+    x0s = [np.clip(np.array([s.get(e.name, e.start) for e in estimated], float), lo, hi)
+           for s in starts]
+    fit = fit_times(lambda x: signed_pull(plant.predict(values(x))), x0s, lo, hi,
+                    _x_scale(estimated), t_measured, idx)
+    return Calibration(names=names + [ROAD_NOISE],
+                       bounds=list(zip(lo.tolist(), hi.tolist())) + [ROAD_NOISE_BOUNDS],
+                       fit=fit, prediction=plant.predict(values(fit.x[:-1])),
+                       starts=[dict(s) for s in starts], fixed=fixed)

@@ -1,0 +1,76 @@
+"""Figures of a validation, after the thesis' Figures 3.19 (drift time per vehicle, road test
+and model) and 3.20 (model against road test with a trend line and its R-sq)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+_BANDS = (("reject", 0.0, 7.0, "#d93025"), ("acceptable", 7.0, 10.0, "#f0b400"),
+          ("good", 10.0, None, "#188038"))
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def per_vehicle(v, ax=None):
+    """Figure 3.19 redone: measured and predicted (held out) drift time per vehicle."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(11, 3.8))
+    order = np.argsort(v.vehicles)
+    x = v.vehicles[order]
+    for _, lo, hi, colour in _BANDS:
+        ax.axhspan(lo, hi if hi is not None else 40.0, color=colour, alpha=0.06, lw=0)
+    ax.vlines(x, v.lower[order], v.upper[order], color="#9ecae1", lw=3,
+              label="90 % prediction interval")
+    ax.plot(x, v.predicted[order], "o", color="#4c78a8", ms=4, label="calibrated plant (held out)")
+    ax.plot(x, v.measured[order], "s", color="#e45756", ms=4, label="road test")
+    top = float(np.nanmax(np.concatenate([v.measured, v.predicted]))) * 1.25
+    ax.set_ylim(0, max(top, 20.0))
+    ax.set_xlabel("vehicle")
+    ax.set_ylabel("drift time per lane change [s]")
+    ax.legend(frameon=False, fontsize=8, ncol=3, loc="upper left")
+    return ax
+
+
+def predicted_vs_measured(v, ax=None):
+    """Figure 3.20 redone: held-out prediction against road test, trend line and R-sq."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.2, 4.4))
+    m, p = v.measured, v.predicted
+    ok = np.isfinite(p)
+    ax.scatter(m[ok], p[ok], color="#4c78a8", s=18)
+    hi = float(max(m.max(), np.nanmax(p))) * 1.05
+    ax.plot([0, hi], [0, hi], color="#8c8c8c", lw=1, label="predicted = measured")
+    b1, b0 = np.polyfit(m[ok], p[ok], 1)
+    xs = np.array([0.0, hi])
+    s = v.score
+    ax.plot(xs, b0 + b1 * xs, color="#e45756", lw=1.2,
+            label=f"trend line, R-sq = {s['r2_trend']:.2f}")
+    ax.set_xlim(0, hi)
+    ax.set_ylim(0, hi)
+    ax.set_xlabel("road test: drift time per lane change [s]")
+    ax.set_ylabel("calibrated plant, held out [s]")
+    ax.legend(frameon=False, fontsize=8, loc="upper left")
+    return ax
+
+
+def write_svg(v, path: str | Path) -> Path:
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.4), gridspec_kw={"width_ratios": [2.2, 1]})
+    per_vehicle(v, ax=axes[0])
+    predicted_vs_measured(v, ax=axes[1])
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, format="svg")
+    plt.close(fig)
+    return path

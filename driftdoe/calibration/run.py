@@ -1,0 +1,121 @@
+"""Entry points of calibration and validation on the road test (used by the CLI and pipeline)."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+
+from driftdoe.calibration.fit import (DEFAULT_ESTIMATED, OBJECTIVE, ROAD_NOISE, Calibration,
+                                      calibrate)
+from driftdoe.calibration.fleet import FleetPlant, vehicle_parameters
+from driftdoe.calibration.params import ParamSet, check_values
+from driftdoe.errors import InputError
+
+CALIBRATION_TOML = Path(__file__).resolve().parents[2] / "data" / "calibration" / "roadtest.toml"
+# The reading of the rear tables the road tests favour (README, "Does the plant predict the
+# road?"): with it every difference pulls the way the textbook rules say.
+DEFAULT_REAR_SIDES = "mirrored"
+METHOD = ("scipy.optimize.least_squares, trust-region reflective within the bounds, forward "
+          "differences; multi-start by screening the crown's two signs")
+UNCERTAINTY = ("Jacobian covariance s^2 (J'J)^-1 at the optimum (s^2 = SSE / (n - p)); "
+               "prediction intervals add s^2, Student t with n - p degrees of freedom")
+
+
+def _relative(path: Path) -> str:
+    root = CALIBRATION_TOML.parents[2]
+    try:
+        return str(path.resolve().relative_to(root))
+    except ValueError:
+        return str(path)
+
+
+def _road(path: str | Path | None):
+    from driftdoe import data
+
+    p = Path(path) if path else data.ROADTEST_CSV
+    return data.load_roadtest(p), p
+
+
+def to_param_set(cal: Calibration, *, road_path: Path, ids: list[int], rear_sides: str,
+                 base: ParamSet | None) -> ParamSet:
+    from driftdoe.fmu import source_digest
+    from driftdoe.versions import versions
+
+    units = {e.name: e.unit for e in DEFAULT_ESTIMATED}
+    table = {n: {"value": float(v), "sd": float(sd), "unit": units.get(n, "m/s2"),
+                 "bounds": [float(lo), float(hi)]}
+             for n, v, sd, (lo, hi) in zip(cal.names, cal.x, cal.sd, cal.bounds)}
+    road = table.pop(ROAD_NOISE)
+    road["description"] = ("RMS random pull of the test road (crown variation, wind, tyre "
+                           "pressures): predicted time = sqrt(2W / sqrt(a^2 + value^2))")
+    provenance = {
+        "driftdoe_version": versions().get("driftdoe", "unknown"),
+        "data": _relative(road_path),
+        "data_sha256": hashlib.sha256(road_path.read_bytes()).hexdigest(),
+        "train_ids": [int(i) for i in ids],
+        "rear_sides": rear_sides,
+        "objective": OBJECTIVE,
+        "method": METHOD,
+        "uncertainty": UNCERTAINTY,
+        "residual_sd_s": cal.fit.s,
+        "dof": cal.fit.dof,
+        "plant_evaluations": int(cal.fit.evaluations),
+        "at_bounds": cal.at_bound(),
+        "plant_sources_sha256": source_digest(),
+    }
+    if base is not None and base.source:
+        provenance["base_params"] = base.source
+    return ParamSet(values=cal.plant_values, estimated=table, road=road,
+                    covariance={"order": list(cal.names),
+                                "matrix": [[float(c) for c in row] for row in cal.cov]},
+                    provenance=provenance)
+
+
+def _fixed(base: ParamSet | None) -> dict:
+    """Values of a --params file that stay fixed: all but the ones to estimate."""
+    names = {e.name for e in DEFAULT_ESTIMATED}
+    return {k: v for k, v in (base.values if base else {}).items() if k not in names}
+
+
+def calibrate_roadtest(road_path: str | Path | None = None, train_ids: list[int] | None = None,
+                       *, rear_sides: str = DEFAULT_REAR_SIDES, base: ParamSet | None = None,
+                       workers: int | None = None) -> ParamSet:
+    """Calibrate the fleet-wide parameters on the road test (all vehicles, or train_ids)."""
+    road, path = _road(road_path)
+    ids = [int(i) for i in road["vehicle"]]
+    if train_ids is not None:
+        from driftdoe.calibration.validate import parse_ids
+
+        train_ids = parse_ids(",".join(map(str, train_ids)), ids, "--train")
+        if len(train_ids) < 8:
+            raise InputError(f"--train: {len(train_ids)} vehicles are too few to calibrate on "
+                             "(8 or more)")
+    chosen = train_ids or ids
+    pos = np.array([ids.index(i) for i in chosen])
+    fixed = _fixed(base)
+    check_values(fixed, source=base.source if base else "params")
+    with FleetPlant(vehicle_parameters(road, rear_sides), workers=workers) as plant:
+        cal = calibrate(plant, road["drift_time_s"].to_numpy(float), train_index=pos,
+                        fixed=fixed)
+    return to_param_set(cal, road_path=path, ids=chosen, rear_sides=rear_sides, base=base)
+
+
+def validate_roadtest(road_path: str | Path | None = None, *, cv: str | None = None,
+                      train_ids: list[int] | None = None, test_ids: list[int] | None = None,
+                      rear_sides: str = DEFAULT_REAR_SIDES, base: ParamSet | None = None,
+                      seed: int = 1, workers: int | None = None, progress=None):
+    """Cross-validate (or split-validate) the calibration on the road test, with baselines."""
+    from driftdoe.calibration.validate import make_folds, validate
+
+    road, _ = _road(road_path)
+    ids = [int(i) for i in road["vehicle"]]
+    folds = make_folds(ids, cv=cv, train=train_ids, test=test_ids, seed=seed)
+    scheme = "split" if (train_ids is not None or test_ids is not None) else "cv"
+    fixed = _fixed(base)
+    check_values(fixed, source=base.source if base else "params")
+    with FleetPlant(vehicle_parameters(road, rear_sides), workers=workers) as plant:
+        return validate(road, plant, folds, scheme=scheme, rear_sides=rear_sides, fixed=fixed,
+                        seed=seed if (cv or "kfold").startswith("kfold") else None,
+                        progress=progress)

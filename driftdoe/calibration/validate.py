@@ -1,0 +1,313 @@
+"""Out-of-sample validation of the calibrated plant against the road tests, with baselines.
+
+Every fold calibrates on its training vehicles only (driftdoe.calibration.fit, the whole search
+from the same data-free starts) and predicts its held-out vehicles; the predictions of all folds
+are pooled and scored. The baselines are fitted on the same folds: a linear regression of drift
+time on F1..F5 (the thesis' factors, main effects), the constant-pull fit t = 1/sqrt|b0 + b.F|
+(the drift time of a van under a constant lateral pull linear in the differences), and the
+uncalibrated plant (the FMU's own defaults). The thesis' ADAMS figure (R-sq 0.45, Figure 3.20)
+is quoted, in sample as published.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+from driftdoe.calibration.fit import Calibration, calibrate, fit_times, pull_of_time
+from driftdoe.calibration.fleet import FleetPlant
+from driftdoe.errors import InputError
+
+THESIS_R2 = 0.45  # Figure 3.20: ADAMS against road test, trend line, in sample
+FACTORS = ["F1", "F2", "F3", "F4", "F5"]
+LEVEL = 0.90
+
+
+def parse_ids(text: str, known: list[int], what: str) -> list[int]:
+    """'1-10,12,15' -> [1..10, 12, 15]; unknown or repeated ids are input errors."""
+    ids: list[int] = []
+    for part in [p.strip() for p in str(text).split(",") if p.strip()]:
+        try:
+            if "-" in part[1:]:
+                a, b = part.split("-", 1)
+                lo, hi = int(a), int(b)
+                if lo > hi:
+                    raise ValueError
+                ids += list(range(lo, hi + 1))
+            else:
+                ids.append(int(part))
+        except ValueError:
+            raise InputError(f"{what} {text!r}: {part!r} is not a vehicle id or range "
+                             "(e.g. 1-20,25)") from None
+    if not ids:
+        raise InputError(f"{what}: no vehicle ids given")
+    seen: set[int] = set()
+    for i in ids:
+        if i in seen:
+            raise InputError(f"{what}: vehicle {i} is given more than once")
+        seen.add(i)
+    unknown = [i for i in ids if i not in set(known)]
+    if unknown:
+        raise InputError(f"{what}: vehicle {unknown[0]} is not in the road test "
+                         f"(ids {min(known)}-{max(known)})")
+    return ids
+
+
+def make_folds(ids: list[int], *, cv: str | None = None, train: list[int] | None = None,
+               test: list[int] | None = None, seed: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Folds as (train positions, test positions) into `ids`."""
+    pos = {v: i for i, v in enumerate(ids)}
+    if train is not None or test is not None:
+        if cv:
+            raise InputError("--cv cannot be combined with --train/--test")
+        train = train if train is not None else [i for i in ids if i not in set(test)]
+        test = test if test is not None else [i for i in ids if i not in set(train)]
+        both = sorted(set(train) & set(test))
+        if both:
+            raise InputError(f"--train and --test overlap: vehicle {both[0]} is in both")
+        if len(train) < 8:
+            raise InputError(f"--train: {len(train)} vehicles are too few to calibrate on "
+                             "(8 or more)")
+        if not test:
+            raise InputError("--test: no vehicles left to test on")
+        return [(np.array([pos[i] for i in train]), np.array([pos[i] for i in test]))]
+    cv = cv or "kfold:3"
+    n = len(ids)
+    if cv == "loo":
+        return [(np.delete(np.arange(n), k), np.array([k])) for k in range(n)]
+    if cv.startswith("kfold:"):
+        try:
+            k = int(cv.split(":", 1)[1])
+        except ValueError:
+            k = 0
+        if not 2 <= k <= n:
+            raise InputError(f"--cv {cv}: K must be a whole number from 2 to {n}")
+        order = np.random.default_rng(seed).permutation(n)
+        parts = np.array_split(order, k)
+        return [(np.sort(np.concatenate([p for j, p in enumerate(parts) if j != i])),
+                 np.sort(parts[i])) for i in range(k)]
+    raise InputError(f"--cv {cv!r}: expected loo or kfold:K")
+
+
+def scores(measured: np.ndarray, predicted: np.ndarray, lo: np.ndarray | None = None,
+           hi: np.ndarray | None = None) -> dict:
+    """R-sq (1 - SSE/SST about the measured mean), the thesis' trend-line R-sq (squared
+    correlation), RMSE, bias (predicted - measured) and Spearman's rho, in seconds."""
+    m, p = np.asarray(measured, float), np.asarray(predicted, float)
+    ok = np.isfinite(p)
+    e = p[ok] - m[ok]
+    sst = float(np.sum((m[ok] - m[ok].mean()) ** 2))
+    out = {"n": int(ok.sum()), "r2": 1.0 - float(np.sum(e ** 2)) / sst if sst > 0 else np.nan,
+           "r2_trend": float(np.corrcoef(m[ok], p[ok])[0, 1] ** 2) if ok.sum() > 2 else np.nan,
+           "rmse_s": float(np.sqrt(np.mean(e ** 2))), "bias_s": float(np.mean(e)),
+           "spearman_rho": float(spearmanr(m[ok], p[ok]).statistic) if ok.sum() > 2 else np.nan}
+    if lo is not None and hi is not None:
+        out["coverage_90"] = float(np.mean((m >= lo) & (m <= hi)))
+    return out
+
+
+# ------------------------------------------------------------------ baselines on the same folds
+def _linear(F: np.ndarray, t: np.ndarray, tr: np.ndarray, te: np.ndarray):
+    import statsmodels.api as sm
+
+    X = sm.add_constant(F, has_constant="add")
+    fit = sm.OLS(t[tr], X[tr]).fit()
+    pr = fit.get_prediction(X[te]).summary_frame(alpha=1 - LEVEL)
+    return pr["mean"].to_numpy(), pr["obs_ci_lower"].to_numpy(), pr["obs_ci_upper"].to_numpy()
+
+
+def _constant_pull(F: np.ndarray, t: np.ndarray, tr: np.ndarray, te: np.ndarray):
+    """Pull b0 + b.F (drift time 1/sqrt|.| of a constant pull linear in the differences),
+    fitted like the plant (same road pull, same objective); started from OLS of 2W/t^2 on F."""
+    X = np.column_stack([np.ones(len(F)), F])
+    b0, *_ = np.linalg.lstsq(X[tr], pull_of_time(t[tr]), rcond=None)
+    inf = np.full(len(b0), np.inf)
+    fit = fit_times(lambda b: X @ b, [b0], -inf, inf, np.abs(b0) + 1e-3, t, tr,
+                    pull_jacobian=lambda b, a: X)
+    p, lo, hi = fit.interval(LEVEL)
+    return p[te], lo[te], hi[te]
+
+
+@dataclass
+class Validation:
+    """Pooled held-out predictions of every fold, their scores and the baselines'."""
+
+    vehicles: np.ndarray
+    measured: np.ndarray
+    predicted: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    censored: np.ndarray
+    direction: np.ndarray
+    fold: np.ndarray
+    plant_time_s: np.ndarray  # the plant's own (noise-free) drift time at the fold's estimate
+    scheme: str
+    folds: int
+    baselines: dict[str, dict]
+    baseline_predictions: dict[str, np.ndarray]
+    calibrations: list[Calibration] = field(default_factory=list)
+    rear_sides: str = "as-printed"
+    seed: int | None = None
+    plant_runs: int = 0
+
+    @property
+    def score(self) -> dict:
+        return scores(self.measured, self.predicted, self.lower, self.upper)
+
+    def per_vehicle(self) -> pd.DataFrame:
+        from driftdoe.data import verdict
+
+        return pd.DataFrame({
+            "vehicle": self.vehicles, "fold": self.fold, "measured_s": self.measured,
+            "predicted_s": self.predicted, "lower_90_s": self.lower, "upper_90_s": self.upper,
+            "plant_time_s": self.plant_time_s,
+            "direction": self.direction, "censored": self.censored,
+            "measured_verdict": [verdict(t) for t in self.measured],
+            "predicted_verdict": [verdict(t) for t in self.predicted]})
+
+    def confusion(self) -> pd.DataFrame:
+        df = self.per_vehicle()
+        classes = ["reject", "acceptable", "good"]
+        tab = pd.crosstab(pd.Categorical(df["measured_verdict"], classes),
+                          pd.Categorical(df["predicted_verdict"], classes), dropna=False)
+        tab.index.name, tab.columns.name = "measured", "predicted"
+        return tab
+
+    def parameter_spread(self) -> pd.DataFrame:
+        """Each fold's estimate: how stable the calibration is across folds."""
+        rows = [{"fold": i + 1, **c.values} for i, c in enumerate(self.calibrations)]
+        return pd.DataFrame(rows)
+
+    def to_dict(self) -> dict:
+        s = self.score
+        key = "test_r2" if self.scheme == "split" else "cv_r2"
+        out = {key: s["r2"], "r2_trend": s["r2_trend"], "rmse_s": s["rmse_s"],
+               "bias_s": s["bias_s"], "spearman_rho": s["spearman_rho"],
+               "coverage_90": s["coverage_90"], "n_test": s["n"], "scheme": self.scheme,
+               "folds": self.folds, "rear_sides": self.rear_sides, "seed": self.seed,
+               "plant_runs": self.plant_runs, "baselines": self.baselines,
+               "confusion": {m: {p: int(v) for p, v in row.items()}
+                             for m, row in self.confusion().iterrows()},
+               "vehicles": self.per_vehicle().to_dict(orient="records")}
+        if self.calibrations:
+            spread = self.parameter_spread().drop(columns="fold")
+            out["params"] = {n: {"mean": float(spread[n].mean()), "sd": float(spread[n].std(ddof=1))
+                                 if len(spread) > 1 else 0.0} for n in spread.columns}
+        return out
+
+    def baseline_table(self) -> pd.DataFrame:
+        s = self.score
+        rows = [{"model": "calibrated plant", **s}]
+        rows += [{"model": k, **v} for k, v in self.baselines.items()]
+        return pd.DataFrame(rows).set_index("model")
+
+
+def validate(road: pd.DataFrame, plant: FleetPlant, folds: list[tuple[np.ndarray, np.ndarray]],
+             *, scheme: str, rear_sides: str, fixed: dict | None = None,
+             seed: int | None = None, progress=None, **calibrate_kw) -> Validation:
+    """Calibrate on each fold's training vehicles, predict its test vehicles, pool, score."""
+    from driftdoe.data import side_differences
+
+    t = road["drift_time_s"].to_numpy(float)
+    F = side_differences(road)[FACTORS].to_numpy(float)
+    n = len(t)
+    pred = np.full(n, np.nan)
+    lo, hi = pred.copy(), pred.copy()
+    cens = np.zeros(n, bool)
+    plant_t = np.full(n, np.nan)
+    dirs = np.array([""] * n, dtype=object)
+    fold_of = np.zeros(n, int)
+    base = {k: (np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan))
+            for k in ("linear regression on F1..F5", "constant pull 1/sqrt|b0 + b.F|")}
+    cals = []
+    for k, (tr, te) in enumerate(folds):
+        cal = calibrate(plant, t, train_index=tr, fixed=fixed, **calibrate_kw)
+        cals.append(cal)
+        p, l, h = cal.interval(LEVEL)
+        pred[te], lo[te], hi[te] = p[te], l[te], h[te]
+        cens[te] = cal.prediction.censored[te]
+        plant_t[te] = cal.prediction.drift_time_s[te]
+        dirs[te] = cal.prediction.direction[te]
+        fold_of[te] = k + 1
+        for name, fn in (("linear regression on F1..F5", _linear),
+                         ("constant pull 1/sqrt|b0 + b.F|", _constant_pull)):
+            bp, bl, bh = fn(F, t, tr, te)
+            base[name][0][te], base[name][1][te], base[name][2][te] = bp, bl, bh
+        if progress:
+            progress(k + 1, len(folds))
+    tested = fold_of > 0
+    unc = plant.predict(dict(fixed or {})).drift_time_s  # the plant alone: no road pull
+    baselines = {name: scores(t[tested], v[0][tested], v[1][tested], v[2][tested])
+                 for name, v in base.items()}
+    baselines["uncalibrated plant (FMU defaults)"] = scores(t[tested], unc[tested])
+    baselines["thesis ADAMS model (Figure 3.20, in sample)"] = {
+        "n": n, "r2_trend": THESIS_R2}
+    return Validation(vehicles=road["vehicle"].to_numpy()[tested], measured=t[tested],
+                      predicted=pred[tested], lower=lo[tested], upper=hi[tested],
+                      censored=cens[tested], direction=dirs[tested].astype(str),
+                      fold=fold_of[tested], plant_time_s=plant_t[tested], scheme=scheme, folds=len(folds),
+                      baselines=baselines,
+                      baseline_predictions={k: v[0][tested] for k, v in base.items()},
+                      calibrations=cals, rear_sides=rear_sides, seed=seed,
+                      plant_runs=plant.runs)
+
+
+def _fmt(x) -> str:
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "-"
+    return f"{x:.3f}" if isinstance(x, float) else str(x)
+
+
+def _describe(v: Validation) -> str:
+    what = ("one split" if v.scheme == "split" else
+            f"{v.folds}-fold cross-validation" + (" (leave one out)" if v.folds == len(v.measured)
+                                                  and v.folds > 3 else ""))
+    return (f"{what}, {len(v.measured)} vehicles predicted by a calibration that did not see "
+            f"them; rear tables read {v.rear_sides}; {v.plant_runs} plant runs")
+
+
+def _to_text(self: Validation) -> str:
+    s = self.score
+    key = "test R-sq" if self.scheme == "split" else "cross-validated R-sq"
+    lines = [f"Validation of the calibrated plant: {_describe(self)}", "",
+             f"{key}: {s['r2']:.3f}   trend-line R-sq: {s['r2_trend']:.3f}   "
+             f"RMSE: {s['rmse_s']:.2f} s   bias: {s['bias_s']:+.2f} s   "
+             f"Spearman rho: {s['spearman_rho']:.3f}   90 % coverage: {s['coverage_90']:.3f}",
+             "", "Same folds (R-sq = 1 - SSE/SST on held-out seconds; trend = squared "
+             "correlation, as the thesis' Figure 3.20):"]
+    tab = self.baseline_table()
+    cols = ["r2", "r2_trend", "rmse_s", "bias_s", "spearman_rho", "coverage_90"]
+    width = max(len(i) for i in tab.index) + 2
+    lines.append("".ljust(width) + "".join(c.rjust(13) for c in cols))
+    for name, row in tab.iterrows():
+        lines.append(name.ljust(width) + "".join(_fmt(row.get(c)).rjust(13) for c in cols))
+    lines += ["", "Verdicts (rows measured, columns predicted):", self.confusion().to_string()]
+    if self.calibrations:
+        spread = self.parameter_spread().drop(columns="fold")
+        lines += ["", "Estimates over the folds (mean, sd):"]
+        lines += [f"  {n}: {spread[n].mean():.4g} +- {spread[n].std(ddof=1) if len(spread) > 1 else 0:.2g}"
+                  for n in spread.columns]
+    return "\n".join(lines) + "\n"
+
+
+def _to_html(self: Validation) -> str:
+    import html
+
+    tab = self.baseline_table()[["r2", "r2_trend", "rmse_s", "bias_s", "spearman_rho",
+                                 "coverage_90"]]
+    parts = [f"<p>{html.escape(_describe(self))}.</p>",
+             tab.to_html(float_format=lambda x: f"{x:.3f}", na_rep="-", classes="data"),
+             "<h4>Verdict classes (rows: road test, columns: held-out prediction)</h4>",
+             self.confusion().to_html(classes="data")]
+    if self.calibrations:
+        spread = self.parameter_spread().drop(columns="fold").agg(["mean", "std"]).T
+        parts += ["<h4>Estimates over the folds</h4>",
+                  spread.to_html(float_format=lambda x: f"{x:.4g}", classes="data")]
+    return "".join(parts)
+
+
+Validation.to_text = _to_text
+Validation.to_html = _to_html

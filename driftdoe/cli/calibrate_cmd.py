@@ -1,0 +1,119 @@
+"""`driftdoe calibrate` and `driftdoe validate`: the plant against the road tests."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from driftdoe.cli._output import emit, format_option
+
+_ROAD = click.option("--data", "data_path", type=click.Path(dir_okay=False, path_type=str),
+                     default=None, help="Road-test table (default data/roadtest/vehicles.csv).")
+_REAR = click.option("--rear-sides", type=click.Choice(["mirrored", "as-printed"]),
+                     default="mirrored", show_default=True,
+                     help="How the rear tables' LH/RH columns are read (README, 'Does the "
+                          "plant predict the road?').")
+_WORKERS = click.option("--workers", type=click.IntRange(min=1), default=None,
+                        help="Worker processes for the plant runs (default: all cores).")
+_PARAMS = click.option("--params", "params_file", default=None,
+                       type=click.Path(dir_okay=False, path_type=str),
+                       help="PARAMS.toml: its values are set on the plant; with calibrate and "
+                            "validate the ones being estimated start over.")
+
+
+def _ids(text: str | None, road_path: str | None, what: str) -> list[int] | None:
+    if text is None:
+        return None
+    from driftdoe import data
+    from driftdoe.calibration.validate import parse_ids
+
+    road = data.load_roadtest(road_path or data.ROADTEST_CSV)
+    return parse_ids(text, [int(i) for i in road["vehicle"]], what)
+
+
+@click.command("calibrate")
+@click.option("--train", "train", default=None, metavar="IDS",
+              help="Vehicles to calibrate on, e.g. 1-40,45 (default: all).")
+@click.option("--out", required=True, type=click.Path(dir_okay=False, path_type=str),
+              help="PARAMS.toml to write (values, uncertainty, provenance).")
+@_PARAMS
+@_ROAD
+@_REAR
+@_WORKERS
+@format_option
+def calibrate(train: str | None, out: str, params_file: str | None, data_path: str | None,
+              rear_sides: str, workers: int | None, fmt: str) -> None:
+    """Estimate the plant's fleet-wide parameters (crown, steering centring, rear axle steer,
+    camber thrust and torque scales, the road's random pull) from road-tested drift times.
+
+    Example: driftdoe calibrate --train 1-43 --out params.toml
+    """
+    from pathlib import Path
+
+    from driftdoe.calibration import calibrate_roadtest, load_params, write_params
+
+    target = Path(out)
+    if target.suffix.lower() != ".toml":
+        raise click.UsageError(f"--out {out}: the params file must end in .toml")
+    if not target.parent.is_dir():
+        raise click.UsageError(f"--out {out}: folder {target.parent} does not exist")
+    base = load_params(params_file) if params_file else None
+    params = calibrate_roadtest(data_path, _ids(train, data_path, "--train"),
+                                rear_sides=rear_sides, base=base, workers=workers)
+    write_params(params, target)
+    emit({"params": str(target),
+          "estimated": {k: {"value": v["value"], "sd": v["sd"]}
+                        for k, v in params.estimated.items()},
+          "road_noise_pull": params.road, "at_bounds": params.provenance["at_bounds"],
+          "train_ids": len(params.provenance["train_ids"])}, fmt)
+
+
+@click.command("validate")
+@click.option("--train", "train", default=None, metavar="IDS",
+              help="Vehicles to calibrate on (the others are tested unless --test).")
+@click.option("--test", "test", default=None, metavar="IDS", help="Vehicles to predict.")
+@click.option("--cv", default=None, metavar="loo|kfold:K",
+              help="Cross-validation: every fold recalibrates (default kfold:3 without "
+                   "--train/--test).")
+@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the k-fold split.")
+@click.option("--plot", "plot_file", default=None, type=click.Path(dir_okay=False, path_type=str),
+              help="Also write the figures (per vehicle and predicted vs measured) to this SVG.")
+@_PARAMS
+@_ROAD
+@_REAR
+@_WORKERS
+@format_option
+def validate(train: str | None, test: str | None, cv: str | None, seed: int,
+             plot_file: str | None, params_file: str | None, data_path: str | None,
+             rear_sides: str, workers: int | None, fmt: str) -> None:
+    """Calibrate on training vehicles only and predict the others: R-sq, RMSE, bias, Spearman,
+    90 % interval coverage and verdict confusion, beside the baselines on the same folds.
+
+    Example: driftdoe validate --cv loo --format json
+    """
+    from driftdoe.calibration import load_params, validate_roadtest
+
+    if cv and (train or test):
+        raise click.UsageError("--cv cannot be combined with --train/--test")
+    base = load_params(params_file) if params_file else None
+    progress = None
+    if fmt != "json" and sys.stderr.isatty():
+        def progress(k: int, n: int) -> None:
+            sys.stderr.write(f"\rvalidate: fold {k}/{n}")
+            sys.stderr.flush()
+    result = validate_roadtest(data_path, cv=cv, train_ids=_ids(train, data_path, "--train"),
+                               test_ids=_ids(test, data_path, "--test"), rear_sides=rear_sides,
+                               base=base, seed=seed, workers=workers, progress=progress)
+    if progress:
+        sys.stderr.write("\n")
+    if plot_file:
+        from driftdoe.calibration.plots import write_svg
+
+        write_svg(result, plot_file)
+    emit(result, fmt)
+
+
+def register(group: click.Group) -> None:
+    group.add_command(calibrate)
+    group.add_command(validate)
