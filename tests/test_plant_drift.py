@@ -1,12 +1,15 @@
-"""Physics worth calibrating: at the corners of Table 3.10's windows the plant drifts one lane
-(3.5 m) at 80 km/h in the 4-18 s the thesis' road tests show (chapter 3.3, Figure 3.19), not in
-minutes and not in fractions of a second; and each side-to-side factor pulls its own way."""
+"""Physics worth calibrating: each side-to-side factor pulls its own way, the way the textbook
+rules say (plant.md check 3, on the whole van with the steering released), and the calibrated
+plant (data/calibration/roadtest.toml, crown left out: the alignment alone) drifts one lane
+(3.5 m) at 80 km/h at the corners of Table 3.10's windows in the seconds the thesis' road tests
+show (4-18 s, chapter 3.3), not in minutes and not in fractions of a second."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from driftdoe.calibration import CALIBRATION_TOML, load_params
 from driftdoe.fmu import build_fmu
 from driftdoe.fmu.effects import corner_drift_times, single_factor_effects
 from driftdoe.fmu.probe import PlantBench
@@ -19,30 +22,38 @@ def bench():
     b.close()
 
 
-def test_single_factor_window_corners_drift_in_road_test_range(bench):
-    rows = {(r["factor"], r["difference_deg"] > 0): r for r in single_factor_effects(bench)}
-    for factor in ("F1 front toe", "F2 front camber", "F4 rear toe", "F5 rear camber"):
-        for positive in (True, False):
-            assert 4.0 <= rows[factor, positive]["drift_time_s"] <= 18.0, factor
+@pytest.fixture(scope="module")
+def calibrated():
+    return {k: v for k, v in load_params(CALIBRATION_TOML).values.items() if k != "road_crown"}
+
+
+@pytest.mark.parametrize("which", ["defaults", "calibrated"])
+def test_each_difference_pulls_the_textbook_way(bench, calibrated, which):
+    base = calibrated if which == "calibrated" else None
+    rows = {(r["factor"], r["difference_deg"] > 0): r
+            for r in single_factor_effects(bench, base=base)}
     # a mirror pair drifts the same time to opposite sides
-    for factor in ("F1 front toe", "F2 front camber", "F4 rear toe", "F5 rear camber"):
-        assert rows[factor, True]["direction"] != rows[factor, False]["direction"]
+    for factor in {f for f, _ in rows}:
+        a, b = rows[factor, True], rows[factor, False]
+        assert a["y_end_m"] == pytest.approx(-b["y_end_m"], rel=1e-9)
     # more toe-in on the left (F1 > 0) points the front axle right; more positive camber on
-    # the left (F2 > 0) pulls left; rear toe-in more on the left (F4 > 0) points the rear axle
-    # right, so the nose goes left
-    assert rows["F1 front toe", True]["direction"] == "right"
-    assert rows["F2 front camber", True]["direction"] == "left"
-    assert rows["F4 rear toe", True]["direction"] == "left"
-    # caster alone acts only through the steering, whose friction holds it: it leans the run
-    # toward the side with less caster but does not reach the next lane in 30 s
-    caster = rows["F3 front caster", True]
-    assert not np.isfinite(caster["drift_time_s"]) and caster["y_end_m"] < 0
+    # the left (F2 > 0) pulls left; more caster on the left (F3 > 0) pulls right, to the side
+    # with less caster; rear toe-in more on the left (F4 > 0) points the rear axle right, so
+    # the nose goes left; more rear camber on the left (F5 > 0) pushes the rear left (camber
+    # thrust, and the calibrated axle steer), so the nose goes right
+    assert rows["F1 front toe", True]["y_end_m"] < 0
+    assert rows["F2 front camber", True]["y_end_m"] > 0
+    assert rows["F3 front caster", True]["y_end_m"] < 0
+    assert rows["F4 rear toe", True]["y_end_m"] > 0
+    assert rows["F5 rear camber", True]["y_end_m"] < 0
 
 
-def test_random_corners_of_all_ten_windows_drift_in_seconds_not_minutes(bench):
-    times = np.abs(np.array(corner_drift_times(bench, n=16, seed=3)))
-    finite = times[np.isfinite(times)]
-    assert len(finite) >= 14                       # nearly every corner leaves its lane
-    assert np.all((finite > 3.0) & (finite < 25.0))
-    assert np.mean((finite >= 4.0) & (finite <= 18.0)) >= 0.8
-    assert 4.0 <= np.median(finite) <= 18.0
+def test_calibrated_window_corners_drift_in_road_test_range(bench, calibrated):
+    rows = single_factor_effects(bench, base=calibrated)
+    times = np.array([r["drift_time_s"] for r in rows])
+    assert np.all(np.isfinite(times)) and np.all((times > 4.0) & (times < 30.0))
+    corners = np.abs(np.array(corner_drift_times(bench, n=16, seed=3, base=calibrated)))
+    assert np.all(np.isfinite(corners))                       # every corner leaves its lane
+    assert np.all((corners > 4.0) & (corners < 30.0))
+    assert np.mean(corners <= 18.0) >= 0.8
+    assert 7.0 <= np.median(corners) <= 14.0

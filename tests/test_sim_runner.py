@@ -183,7 +183,7 @@ def test_relative_paths_from_another_folder_and_full_horizon(tmp_path):
     import sys
 
     alignment_design(3, seed=4).to_csv(tmp_path / "d.csv", index=False)
-    args = [sys.executable, "-m", "driftdoe", "simulate", "d.csv", "--horizon", "12",
+    args = [sys.executable, "-m", "driftdoe", "simulate", "d.csv", "--horizon", "30",
             "--workers", "1", "--format", "json"]
     stop = subprocess.run([*args, "--out", "stop.parquet"], cwd=tmp_path, capture_output=True,
                           text=True, timeout=300)
@@ -197,4 +197,4 @@ def test_relative_paths_from_another_folder_and_full_horizon(tmp_path):
     assert crossed.any()
     assert (a.loc[crossed, "y_end_m"].abs() == 3.5).all()
     assert (b.loc[crossed, "y_end_m"].abs() > 3.5).all()
-    assert (b["simulated_s"] == 12.0).all()
+    assert (b["simulated_s"] == 30.0).all()

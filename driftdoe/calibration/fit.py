@@ -2,7 +2,7 @@
 
 What is estimated: the few parameters the road tests leave open and that are the same for every
 van of the fleet (the test road's crown, the steering's centring stiffness, the rear axle steer
-per degree of rear camber difference, the tyre's camber thrust and camber torque scales), and
+per degree of rear camber difference, the tyres' camber torque and pneumatic trail scales), and
 the road's own random pull. Nothing per vehicle: each van's own alignment is its measured one.
 
 The road's pull. A van under a constant lateral pull a (m/s^2) changes one lane W in
@@ -77,18 +77,19 @@ class Estimated:
     why: str
 
 
-# Bounds are physical ranges, narrower than the FMU's min/max where physics says so.
+# Bounds are physical ranges, narrower than the FMU's min/max where physics says so. The
+# reasoning behind each is in fmus/README.md ("Does the plant predict the road?").
 DEFAULT_ESTIMATED = (
     Estimated("road_crown", -2.0, 2.0, 0.0, "deg",
-              "test road cross-slope (0 to 3.5 %), with a front-axle residual it is one common pull"),
+              "test-road cross-slope (0 to 3.5 %): the fleet's common pull"),
     Estimated("steering_centring_stiffness", 0.0, 20.0, 1.5, "N.m/rad",
               "how far a kingpin-moment imbalance turns the released steering"),
     Estimated("rear_axle_steer_coupling", -3.0, 3.0, 0.0, "deg/deg",
               "leaf-spring axle steer per degree of half the rear camber difference"),
-    Estimated("tyre_camber_scale", 0.0, 2.0, 1.0, "1",
-              "camber thrust of the 195/65R15 against the PAC2002 source set"),
     Estimated("tyre_camber_torque_scale", 0.0, 2.0, 1.0, "1",
-              "camber aligning torque against the source set"),
+              "camber aligning torque of the 195/65R15 against the PAC2002 source set"),
+    Estimated("tyre_trail_scale", 0.3, 1.5, 0.59, "1",
+              "pneumatic trail (14-70 mm at 4 kN), the tyres' resistance to a steering turn"),
 )
 # The crown's sign decides which way the fleet drifts: a start on each side.
 DEFAULT_STARTS = ({"road_crown": 0.5}, {"road_crown": -0.5})
@@ -216,7 +217,7 @@ class Calibration:
 
     def at_bound(self) -> list[str]:
         return [n for n, v, (lo, hi) in zip(self.names, self.fit.x, self.bounds)
-                if min(v - lo, hi - v) <= 1e-6 * max(1.0, hi - lo)]
+                if min(v - lo, hi - v) <= 1e-3 * (hi - lo)]
 
     def interval(self, level: float = 0.90):
         return self.fit.interval(level)

@@ -293,17 +293,22 @@ def _to_text(self: Validation) -> str:
     return "\n".join(lines) + "\n"
 
 
+_HEADERS = {"r2": "R-sq", "r2_trend": "trend R-sq", "rmse_s": "RMSE (s)", "bias_s": "bias (s)",
+            "spearman_rho": "Spearman rho", "coverage_90": "90 % coverage"}
+
+
 def _to_html(self: Validation) -> str:
     import html
 
     tab = self.baseline_table()[["r2", "r2_trend", "rmse_s", "bias_s", "spearman_rho",
-                                 "coverage_90"]]
+                                 "coverage_90"]].rename(columns=_HEADERS)
     parts = [f"<p>{html.escape(_describe(self))}.</p>",
              tab.to_html(float_format=lambda x: f"{x:.3f}", na_rep="-", classes="data"),
              "<h4>Verdict classes (rows: road test, columns: held-out prediction)</h4>",
              self.confusion().to_html(classes="data")]
     if self.calibrations:
         spread = self.parameter_spread().drop(columns="fold").agg(["mean", "std"]).T
+        spread.columns = ["mean over folds", "sd over folds"]
         parts += ["<h4>Estimates over the folds</h4>",
                   spread.to_html(float_format=lambda x: f"{x:.4g}", classes="data")]
     return "".join(parts)

@@ -77,6 +77,7 @@ class ValidationStage(_Strict):
     cv: str = Field(default="kfold:3", pattern=r"^(loo|kfold:[0-9]+)$")
     seed: int = 1
     rear_sides: Literal["mirrored", "as-printed"] = "mirrored"
+    compare_rear_sides: bool = Field(default=True, description="also validate the other reading")
     workers: int | None = Field(default=None, ge=1)
 
 

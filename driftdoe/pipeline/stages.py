@@ -232,6 +232,8 @@ def _plant_vs_roadtest(stage: PlantVsRoadtestStage, ctx: Any) -> Section:
 
 
 def _validation(stage: ValidationStage, ctx: Any) -> Section:
+    import pandas as pd
+
     from driftdoe import data
     from driftdoe.calibration import validate_roadtest
     from driftdoe.calibration.plots import per_vehicle, predicted_vs_measured
@@ -260,7 +262,22 @@ def _validation(stage: ValidationStage, ctx: Any) -> Section:
             f"reached 0.45 in sample), RMSE {s['rmse_s']:.2f} s, and {s['coverage_90']:.0%} "
             f"of the vans inside their 90 % prediction interval. Every fold calibrates on its "
             f"own training vans only.</p>")
-    return Section(title=stage.title, html=lead + v.to_html(), figures=[
+    other = ""
+    if stage.compare_rear_sides:
+        alt = "as-printed" if stage.rear_sides == "mirrored" else "mirrored"
+        w = validate_roadtest(path, cv=stage.cv, rear_sides=alt, base=ctx.params,
+                              seed=stage.seed, workers=stage.workers).score
+        rows = [(stage.rear_sides, s), (alt, w)]
+        other = ("<h4>The rear tables' LH/RH, read both ways (same folds)</h4>"
+                 "<p>The thesis states no side convention. Read as printed, rear toe and rear "
+                 "camber pull against the textbook rules relative to the front; read mirrored "
+                 "(the rear LH column as the right wheel), every difference pulls the textbook "
+                 "way. The data favour the reading with the higher held-out R-sq.</p>"
+                 + table_html(pd.DataFrame(
+                     [{"rear tables read": name, "R-sq": x["r2"], "trend R-sq": x["r2_trend"],
+                       "RMSE (s)": x["rmse_s"], "90 % coverage": x["coverage_90"]}
+                      for name, x in rows]), float_format="{:.3f}"))
+    return Section(title=stage.title, html=lead + v.to_html() + other, figures=[
         figure_svg(fig, "Drift time per vehicle: road test and held-out prediction with its "
                         "90 % interval (after the thesis' Figure 3.19)."),
         figure_svg(fig2, "Held-out prediction against road test (after Figure 3.20).")])

@@ -1,0 +1,230 @@
+"""Calibration and validation of the plant against the road test, on the real FMU.
+
+The checked-in calibration (data/calibration/roadtest.toml) must be what `driftdoe calibrate`
+produces from the checked-in road test; the params files drive simulate, fmu build and the
+pipeline; bad input is one line and exit 2 with nothing written.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from driftdoe.calibration import CALIBRATION_TOML, calibrate_roadtest, load_params
+from driftdoe.calibration.fit import road_time
+from driftdoe.calibration.fleet import vehicle_parameters
+from driftdoe.calibration.validate import make_folds, parse_ids, scores
+from driftdoe.data import load_roadtest
+from driftdoe.errors import InputError
+
+IDS = list(range(1, 66))
+
+
+# ------------------------------------------------------------------ pieces
+def test_vehicle_parameters_map_columns_and_mirror_only_the_rear():
+    road = load_roadtest()
+    printed = vehicle_parameters(road, "as-printed")
+    mirrored = vehicle_parameters(road, "mirrored")
+    row = road.iloc[0]
+    assert printed[0]["toe_fl"] == row["front_toe_lh"] == mirrored[0]["toe_fl"]
+    assert printed[0]["caster_fr"] == row["front_caster_rh"] == mirrored[0]["caster_fr"]
+    assert printed[0]["toe_rl"] == row["rear_toe_lh"] == mirrored[0]["toe_rr"]
+    assert printed[0]["camber_rr"] == row["rear_camber_rh"] == mirrored[0]["camber_rl"]
+    with pytest.raises(InputError, match="rear sides"):
+        vehicle_parameters(road, "sideways")
+
+
+def test_road_time_is_the_constant_pull_time_and_finite_at_zero_pull():
+    # t = sqrt(2W/|a|) without road noise; a zero pull gives sqrt(2W / a_n)
+    assert road_time(7.0 / 64.0, 0.0) == pytest.approx(8.0)
+    assert road_time(0.0, 0.07) == pytest.approx(10.0)
+    assert road_time(-0.05, 0.0) == road_time(0.05, 0.0)
+
+
+def test_ids_and_folds():
+    assert parse_ids("1-3,7", IDS, "--train") == [1, 2, 3, 7]
+    for text, word in (("1,1", "more than once"), ("66", "not in the road test"),
+                       ("a", "not a vehicle id"), ("5-2", "not a vehicle id")):
+        with pytest.raises(InputError, match=word):
+            parse_ids(text, IDS, "--train")
+    with pytest.raises(InputError, match="overlap: vehicle 5"):
+        make_folds(IDS, train=[1, 2, 3, 4, 5, 6, 7, 8], test=[5, 9])
+    folds = make_folds(IDS, cv="kfold:3", seed=4)
+    tested = np.sort(np.concatenate([te for _, te in folds]))
+    assert np.array_equal(tested, np.arange(65))           # every van tested once
+    assert all(len(np.intersect1d(tr, te)) == 0 for tr, te in folds)
+    assert len(make_folds(IDS, cv="loo")) == 65
+    for bad in ("kfold:1", "kfold:x", "jackknife"):
+        with pytest.raises(InputError, match="--cv"):
+            make_folds(IDS, cv=bad)
+
+
+def test_scores_match_their_definitions():
+    m = np.array([5.0, 8.0, 11.0, 14.0])
+    p = np.array([6.0, 7.0, 12.0, 13.0])
+    s = scores(m, p, p - 1.5, p + 1.5)
+    assert s["r2"] == pytest.approx(1 - 4.0 / 45.0)
+    assert s["rmse_s"] == pytest.approx(1.0) and s["bias_s"] == pytest.approx(0.0)
+    assert s["spearman_rho"] == pytest.approx(1.0) and s["coverage_90"] == 1.0
+
+
+# ------------------------------------------------------------------ the checked-in calibration
+@pytest.fixture(scope="module")
+def recalibrated():
+    return calibrate_roadtest()
+
+
+def test_checked_in_calibration_is_what_calibrate_produces(recalibrated):
+    stored = load_params(CALIBRATION_TOML)
+    assert set(stored.estimated) == set(recalibrated.estimated)
+    for name, info in recalibrated.estimated.items():
+        assert stored.estimated[name]["value"] == pytest.approx(info["value"], rel=1e-6,
+                                                                abs=1e-9), name
+        assert stored.estimated[name]["sd"] == pytest.approx(info["sd"], rel=1e-4), name
+    assert stored.road["value"] == pytest.approx(recalibrated.road["value"], rel=1e-5)
+    for key in ("data", "data_sha256", "train_ids", "rear_sides", "objective",
+                "plant_sources_sha256"):
+        assert stored.provenance[key] == recalibrated.provenance[key], key
+
+
+def test_calibration_beats_the_uncalibrated_plant_in_sample(recalibrated):
+    # the in-sample fit is the calibration's own residual sd: well under the road test's spread
+    road = load_roadtest()
+    assert recalibrated.provenance["residual_sd_s"] < 0.8 * road["drift_time_s"].std()
+    assert len(recalibrated.provenance["train_ids"]) == 65
+    # every estimate has a finite uncertainty, and the covariance is symmetric
+    cov = np.array(recalibrated.covariance["matrix"])
+    assert np.allclose(cov, cov.T) and all(math.isfinite(v["sd"])
+                                           for v in recalibrated.estimated.values())
+
+
+# ------------------------------------------------------------------ CLI: calibrate, validate
+def test_validate_split_reports_held_out_scores_and_baselines(cli, tmp_path):
+    svg = tmp_path / "v.svg"
+    res = cli("validate", "--train", "1-43", "--test", "44-65", "--format", "json",
+              "--plot", str(svg))
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["scheme"] == "split" and out["n_test"] == 22 and "cv_r2" not in out
+    for key in ("test_r2", "rmse_s", "bias_s", "spearman_rho", "coverage_90", "params",
+                "baselines", "confusion"):
+        assert key in out, key
+    assert set(out["params"]) >= {"road_crown", "steering_centring_stiffness"}
+    assert {"linear regression on F1..F5", "constant pull 1/sqrt|b0 + b.F|",
+            "uncalibrated plant (FMU defaults)"} <= set(out["baselines"])
+    assert [v["vehicle"] for v in out["vehicles"]] == list(range(44, 66))
+    assert all(v["lower_90_s"] <= v["predicted_s"] <= v["upper_90_s"] for v in out["vehicles"])
+    assert sum(sum(r.values()) for r in out["confusion"].values()) == 22
+    assert svg.read_text().lstrip().startswith("<?xml")
+
+
+@pytest.mark.parametrize("args, word", [
+    (("validate", "--train", "1-20", "--test", "15-30"), "overlap: vehicle 15"),
+    (("validate", "--train", "1-20,3"), "vehicle 3 is given more than once"),
+    (("validate", "--test", "70"), "vehicle 70 is not in the road test"),
+    (("validate", "--cv", "kfold:0"), "--cv kfold:0"),
+    (("validate", "--cv", "loo", "--train", "1-20"), "cannot be combined"),
+    (("calibrate", "--train", "1-5", "--out", "OUT"), "too few"),
+    (("calibrate", "--out", "OUT.txt"), "must end in .toml"),
+])
+def test_bad_ids_are_one_line_exit_2_and_write_nothing(cli, tmp_path, args, word):
+    args = tuple(str(tmp_path / "p.toml") if a == "OUT" else
+                 str(tmp_path / "p.txt") if a == "OUT.txt" else a for a in args)
+    res = cli(*args)
+    assert res.returncode == 2, res.stderr
+    assert word in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def _params_file(tmp_path, body: str):
+    p = tmp_path / "bad.toml"
+    p.write_text(body)
+    return p
+
+
+@pytest.mark.parametrize("body, word", [
+    ("[fixed]\nno_such_thing = 1.0\n", "fixed.no_such_thing: 'no_such_thing' is not a parameter"),
+    ("[parameters.road_crown]\nvalue = 12.0\n", "parameters.road_crown.value: 12 is outside the "
+                                                "range of road_crown, [-10, 10]"),
+    ("[fixed]\nmass = 'heavy'\n", "fixed.mass: 'heavy' is not a finite number"),
+    ("[fixed]\nsteering_locked = 1.0\n", "steering_locked is Boolean"),
+    ("[extra]\nx = 1\n", "key extra: unknown table"),
+    ("[fixed\n", "not valid TOML"),
+])
+def test_bad_params_file_is_refused_everywhere(cli, tmp_path, body, word):
+    params = _params_file(tmp_path, body)
+    design = tmp_path / "d.csv"
+    design.write_text("run_id,toe_fl\n1,0.1\n")
+    for args in (("simulate", str(design), "--out", str(tmp_path / "r.parquet"),
+                  "--params", str(params)),
+                 ("fmu", "build", "--params", str(params), "--out", str(tmp_path / "x.fmu")),
+                 ("calibrate", "--params", str(params), "--out", str(tmp_path / "c.toml"))):
+        res = cli(*args)
+        assert res.returncode == 2, (args, res.stderr)
+        assert str(params) in res.stderr and word in res.stderr, res.stderr
+        assert len(res.stderr.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml", "d.csv"]
+
+
+# ------------------------------------------------------------------ params drive the plant
+def test_calibrated_fmu_runs_calibrated_with_no_set_up(cli, tmp_path):
+    from fmpy import read_model_description, simulate_fmu
+
+    from driftdoe.fmu import build_fmu
+
+    params = load_params(CALIBRATION_TOML)
+    out = tmp_path / "van.fmu"
+    res = cli("fmu", "build", "--params", str(CALIBRATION_TOML), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    md = read_model_description(str(out))
+    starts = {v.name: v.start for v in md.modelVariables}
+    for name, value in params.values.items():
+        assert float(starts[name]) == pytest.approx(value, rel=1e-15), name
+    assert md.guid != read_model_description(str(build_fmu())).guid
+    van = {"toe_rl": 0.25, "toe_rr": 0.05, "caster_fl": 1.4}
+    baked = simulate_fmu(str(out), stop_time=8.0, output_interval=0.05, start_values=van,
+                         output=["y"])["y"][-1]
+    set_up = simulate_fmu(str(build_fmu()), stop_time=8.0, output_interval=0.05,
+                          start_values={**van, **params.values}, output=["y"])["y"][-1]
+    assert baked == set_up and abs(baked) > 0.5
+
+
+def test_simulate_with_params_equals_the_values_in_the_design(cli, tmp_path):
+    params = load_params(CALIBRATION_TOML)
+    plain = pd.DataFrame({"run_id": [1, 2], "toe_rl": [0.25, 0.1], "camber_fl": [-0.9, -0.3]})
+    plain.to_csv(tmp_path / "plain.csv", index=False)
+    full = plain.assign(**params.values)
+    full.to_csv(tmp_path / "full.csv", index=False)
+    a = cli("simulate", str(tmp_path / "plain.csv"), "--out", str(tmp_path / "a.parquet"),
+            "--params", str(CALIBRATION_TOML), "--workers", "1")
+    b = cli("simulate", str(tmp_path / "full.csv"), "--out", str(tmp_path / "b.parquet"),
+            "--workers", "1")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    ra, rb = pd.read_parquet(tmp_path / "a.parquet"), pd.read_parquet(tmp_path / "b.parquet")
+    assert np.array_equal(ra["drift_time_s"], rb["drift_time_s"], equal_nan=True)
+    assert np.array_equal(ra["y_end_m"], rb["y_end_m"])
+    manifest = json.loads((tmp_path / "a.manifest.json").read_text())
+    assert manifest["inputs"]["params"] == str(CALIBRATION_TOML)
+
+
+def test_pipeline_params_key_is_checked_before_anything_is_written(cli, tmp_path):
+    bad = _params_file(tmp_path, "[fixed]\nno_such_thing = 1.0\n")
+    pipeline = tmp_path / "p.toml"
+    pipeline.write_text(f"title = 'x'\nparams = '{bad}'\n[[stages]]\nkind = 'roadtest'\n")
+    res = cli("run", str(pipeline), "--out", str(tmp_path / "out"))
+    assert res.returncode == 2
+    assert f"{pipeline}, key params" in res.stderr and "no_such_thing" in res.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_stored_calibration_file_is_valid_toml_with_its_provenance():
+    raw = tomllib.loads(CALIBRATION_TOML.read_text())
+    prov = raw["provenance"]
+    assert prov["train_ids"] == IDS and prov["rear_sides"] == "mirrored"
+    assert len(prov["data_sha256"]) == 64 and "least squares" in prov["objective"]
+    assert raw["covariance"]["order"][-1] == "road_noise_pull"
