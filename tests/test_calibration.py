@@ -228,3 +228,33 @@ def test_stored_calibration_file_is_valid_toml_with_its_provenance():
     assert prov["train_ids"] == IDS and prov["rear_sides"] == "mirrored"
     assert len(prov["data_sha256"]) == 64 and "least squares" in prov["objective"]
     assert raw["covariance"]["order"][-1] == "road_noise_pull"
+
+
+def test_validation_stage_predicts_held_out_vans_with_intervals_that_hold(cli, tmp_path):
+    """The report's validation: 3-fold, every fold recalibrated; quality from its own table."""
+    pipeline = tmp_path / "v.toml"
+    pipeline.write_text(f"title = 'Validation'\nparams = '{CALIBRATION_TOML}'\n"
+                        "[[stages]]\nkind = 'validation'\ncv = 'kfold:3'\n")
+    res = cli("run", str(pipeline), "--out", str(tmp_path / "out"))
+    assert res.returncode == 0, res.stderr
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "Does the plant predict the road?" in html and "as-printed" in html
+    assert html.count("<svg") >= 2
+    pred = pd.read_csv(tmp_path / "out" / "validation" / "predictions.csv")
+    assert sorted(pred["vehicle"]) == IDS and set(pred["fold"]) == {1, 2, 3}
+    s = scores(pred["measured_s"], pred["predicted_s"], pred["lower_90_s"], pred["upper_90_s"])
+    assert s["r2"] >= 0.45                      # issue 8's out-of-sample target
+    assert 0.8 <= s["coverage_90"] <= 0.97
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["settings"]["validation"]["cv"] == "kfold:3"
+    assert str(CALIBRATION_TOML) in manifest["inputs"]
+
+
+def test_run_params_option_is_checked_too(cli, tmp_path):
+    bad = _params_file(tmp_path, "[fixed]\nmass = 9000.0\n")
+    pipeline = tmp_path / "p.toml"
+    pipeline.write_text("title = 'x'\n[[stages]]\nkind = 'roadtest'\n")
+    res = cli("run", str(pipeline), "--params", str(bad), "--out", str(tmp_path / "out"))
+    assert res.returncode == 2
+    assert res.stderr.startswith("driftdoe: error: --params: ") and "[1200, 2600]" in res.stderr
+    assert not (tmp_path / "out").exists()

@@ -59,6 +59,8 @@ def to_param_set(cal: Calibration, *, road_path: Path, ids: list[int], rear_side
         "objective": OBJECTIVE,
         "method": METHOD,
         "uncertainty": UNCERTAINTY,
+        "starts_screened": [", ".join(f"{k} = {v:g}" for k, v in st.items())
+                            for st in cal.starts],
         "residual_sd_s": cal.fit.s,
         "dof": cal.fit.dof,
         "plant_evaluations": int(cal.fit.evaluations),
@@ -115,7 +117,7 @@ def validate_roadtest(road_path: str | Path | None = None, *, cv: str | None = N
     scheme = "split" if (train_ids is not None or test_ids is not None) else "cv"
     fixed = _fixed(base)
     check_values(fixed, source=base.source if base else "params")
+    shuffled = scheme == "cv" and (cv or "kfold").startswith("kfold")
     with FleetPlant(vehicle_parameters(road, rear_sides), workers=workers) as plant:
         return validate(road, plant, folds, scheme=scheme, rear_sides=rear_sides, fixed=fixed,
-                        seed=seed if (cv or "kfold").startswith("kfold") else None,
-                        progress=progress)
+                        seed=seed if shuffled else None, progress=progress)

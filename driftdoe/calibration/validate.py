@@ -57,7 +57,8 @@ def parse_ids(text: str, known: list[int], what: str) -> list[int]:
 
 
 def make_folds(ids: list[int], *, cv: str | None = None, train: list[int] | None = None,
-               test: list[int] | None = None, seed: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
+               test: list[int] | None = None, seed: int = 1
+               ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Folds as (train positions, test positions) into `ids`."""
     pos = {v: i for i, v in enumerate(ids)}
     if train is not None or test is not None:
@@ -147,7 +148,6 @@ class Validation:
     scheme: str
     folds: int
     baselines: dict[str, dict]
-    baseline_predictions: dict[str, np.ndarray]
     calibrations: list[Calibration] = field(default_factory=list)
     rear_sides: str = "as-printed"
     seed: int | None = None
@@ -194,9 +194,16 @@ class Validation:
                "vehicles": self.per_vehicle().to_dict(orient="records")}
         if self.calibrations:
             spread = self.parameter_spread().drop(columns="fold")
-            out["params"] = {n: {"mean": float(spread[n].mean()), "sd": float(spread[n].std(ddof=1))
-                                 if len(spread) > 1 else 0.0} for n in spread.columns}
+            sd = spread.std(ddof=1) if len(spread) > 1 else spread.mean() * 0.0
+            out["params"] = {n: {"mean": float(spread[n].mean()), "sd": float(sd[n])}
+                             for n in spread.columns}
         return out
+
+    def to_text(self) -> str:
+        return _to_text(self)
+
+    def to_html(self) -> str:
+        return _to_html(self)
 
     def baseline_table(self) -> pd.DataFrame:
         s = self.score
@@ -248,11 +255,9 @@ def validate(road: pd.DataFrame, plant: FleetPlant, folds: list[tuple[np.ndarray
     return Validation(vehicles=road["vehicle"].to_numpy()[tested], measured=t[tested],
                       predicted=pred[tested], lower=lo[tested], upper=hi[tested],
                       censored=cens[tested], direction=dirs[tested].astype(str),
-                      fold=fold_of[tested], plant_time_s=plant_t[tested], scheme=scheme, folds=len(folds),
-                      baselines=baselines,
-                      baseline_predictions={k: v[0][tested] for k, v in base.items()},
-                      calibrations=cals, rear_sides=rear_sides, seed=seed,
-                      plant_runs=plant.runs)
+                      fold=fold_of[tested], plant_time_s=plant_t[tested], scheme=scheme,
+                      folds=len(folds), baselines=baselines, calibrations=cals,
+                      rear_sides=rear_sides, seed=seed, plant_runs=plant.runs)
 
 
 def _fmt(x) -> str:
@@ -288,8 +293,9 @@ def _to_text(self: Validation) -> str:
     if self.calibrations:
         spread = self.parameter_spread().drop(columns="fold")
         lines += ["", "Estimates over the folds (mean, sd):"]
-        lines += [f"  {n}: {spread[n].mean():.4g} +- {spread[n].std(ddof=1) if len(spread) > 1 else 0:.2g}"
-                  for n in spread.columns]
+        for n in spread.columns:
+            sd = spread[n].std(ddof=1) if len(spread) > 1 else 0.0
+            lines.append(f"  {n}: {spread[n].mean():.4g} +- {sd:.2g}")
     return "\n".join(lines) + "\n"
 
 
@@ -313,6 +319,3 @@ def _to_html(self: Validation) -> str:
                   spread.to_html(float_format=lambda x: f"{x:.4g}", classes="data")]
     return "".join(parts)
 
-
-Validation.to_text = _to_text
-Validation.to_html = _to_html

@@ -13,15 +13,17 @@ from driftdoe.cli._output import emit, format_option
 @click.argument("pipeline", type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), default=None,
               help="Output folder (default: the pipeline's `out`, else reports/<pipeline name>).")
+@click.option("--params", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="PARAMS.toml set on every plant run (instead of the pipeline's `params`).")
 @format_option
-def run(pipeline: Path, out: Path | None, fmt: str) -> None:
+def run(pipeline: Path, out: Path | None, params: Path | None, fmt: str) -> None:
     """Run the stages of PIPELINE (a TOML file) and write report.html and manifest.json.
 
-    Example: driftdoe run pipelines/default.toml
+    Example: driftdoe run pipelines/default.toml --params data/calibration/roadtest.toml
     """
     from driftdoe.pipeline import run_pipeline
 
-    emit(run_pipeline(pipeline, out=out), fmt)
+    emit(run_pipeline(pipeline, out=out, params=params), fmt)
 
 
 def register(group: click.Group) -> None:

@@ -61,31 +61,35 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def run_pipeline(pipeline_file: str | Path, *, out: str | Path | None = None) -> PipelineResult:
-    """Validate the pipeline file, run its stages, write report.html and manifest.json."""
+def run_pipeline(pipeline_file: str | Path, *, out: str | Path | None = None,
+                 params: str | Path | None = None) -> PipelineResult:
+    """Validate the pipeline file, run its stages, write report.html and manifest.json.
+    `params` (a PARAMS.toml) replaces the pipeline's own `params` key."""
     from driftdoe.versions import versions
     from driftdoe.pipeline.stages import run_stage
 
     pipeline_file = Path(pipeline_file)
     config: PipelineConfig = load_pipeline(pipeline_file)
+    params_file = Path(params) if params is not None else config.params
     params = None
-    if config.params is not None:  # checked against the FMU before anything is written
+    if params_file is not None:  # checked against the FMU before anything is written
         from driftdoe.calibration import load_params
         from driftdoe.errors import InputError
 
         try:
-            params = load_params(config.params)
+            params = load_params(params_file)
         except InputError as exc:
-            raise InputError(f"{pipeline_file}, key params: {exc}") from None
+            where = "--params" if params_file != config.params else f"{pipeline_file}, key params"
+            raise InputError(f"{where}: {exc}") from None
     out_dir = Path(out) if out is not None else (config.out or Path("reports") / pipeline_file.stem)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     started = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     ctx = StageContext(out_dir=out_dir, params=params)
     ctx.record_input(pipeline_file)
-    if config.params is not None:
-        ctx.record_input(config.params)
-        ctx.settings["params"] = {"file": str(config.params), "values": params.values}
+    if params_file is not None:
+        ctx.record_input(params_file)
+        ctx.settings["params"] = {"file": str(params_file), "values": params.values}
     sections: list[Section] = [run_stage(stage, ctx) for stage in config.stages]
 
     manifest = {
