@@ -17,11 +17,11 @@ runs.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from driftdoe.errors import InputError
+from driftdoe.tomlio import read_toml
 
 
 @dataclass(frozen=True)
@@ -82,14 +82,7 @@ def write_params(params: ParamSet, path: str | Path) -> Path:
 def load_params(path: str | Path, *, fmu: str | Path | None = None) -> ParamSet:
     """Read a PARAMS.toml and check every name and value against the plant FMU."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such params file")
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML: {exc}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a UTF-8 text file") from None
+    raw = read_toml(path, "params")
     unknown = set(raw) - {"provenance", "fixed", "parameters", "road", "covariance"}
     if unknown:
         raise InputError(f"{path}, key {sorted(unknown)[0]}: unknown table (expected provenance, "

@@ -193,11 +193,17 @@ class Validation:
                              for m, row in self.confusion().iterrows()},
                "vehicles": self.per_vehicle().to_dict(orient="records")}
         if self.calibrations:
-            spread = self.parameter_spread().drop(columns="fold")
-            sd = spread.std(ddof=1) if len(spread) > 1 else spread.mean() * 0.0
-            out["params"] = {n: {"mean": float(spread[n].mean()), "sd": float(sd[n])}
-                             for n in spread.columns}
+            out["params"] = self.parameter_summary().to_dict(orient="index")
         return out
+
+    def parameter_summary(self) -> pd.DataFrame:
+        """Per parameter: mean estimate over the folds, its sd over the folds, and the mean of
+        the folds' own Jacobian sd."""
+        spread = self.parameter_spread().drop(columns="fold")
+        jac = np.mean([c.sd for c in self.calibrations], axis=0)
+        over = spread.std(ddof=1) if len(spread) > 1 else spread.mean() * 0.0
+        return pd.DataFrame({"mean": spread.mean(), "sd_over_folds": over,
+                             "sd_jacobian": pd.Series(jac, index=spread.columns)})
 
     def to_text(self) -> str:
         return _to_text(self)
@@ -286,16 +292,16 @@ def _to_text(self: Validation) -> str:
     tab = self.baseline_table()
     cols = ["r2", "r2_trend", "rmse_s", "bias_s", "spearman_rho", "coverage_90"]
     width = max(len(i) for i in tab.index) + 2
-    lines.append("".ljust(width) + "".join(c.rjust(13) for c in cols))
+    lines.append("".ljust(width) + "".join(_HEADERS[c].rjust(15) for c in cols))
     for name, row in tab.iterrows():
-        lines.append(name.ljust(width) + "".join(_fmt(row.get(c)).rjust(13) for c in cols))
+        lines.append(name.ljust(width) + "".join(_fmt(row.get(c)).rjust(15) for c in cols))
     lines += ["", "Verdicts (rows measured, columns predicted):", self.confusion().to_string()]
     if self.calibrations:
-        spread = self.parameter_spread().drop(columns="fold")
-        lines += ["", "Estimates over the folds (mean, sd):"]
-        for n in spread.columns:
-            sd = spread[n].std(ddof=1) if len(spread) > 1 else 0.0
-            lines.append(f"  {n}: {spread[n].mean():.4g} +- {sd:.2g}")
+        lines += ["", "Estimates (mean over the folds; sd over the folds; the fits' own "
+                      "Jacobian sd):"]
+        for n, row in self.parameter_summary().iterrows():
+            lines.append(f"  {n}: {row['mean']:.4g}   {row['sd_over_folds']:.2g}   "
+                         f"{row['sd_jacobian']:.2g}")
     return "\n".join(lines) + "\n"
 
 
@@ -313,9 +319,9 @@ def _to_html(self: Validation) -> str:
              "<h4>Verdict classes (rows: road test, columns: held-out prediction)</h4>",
              self.confusion().to_html(classes="data")]
     if self.calibrations:
-        spread = self.parameter_spread().drop(columns="fold").agg(["mean", "std"]).T
-        spread.columns = ["mean over folds", "sd over folds"]
+        summary = self.parameter_summary()
+        summary.columns = ["mean over folds", "sd over folds", "Jacobian sd (mean)"]
         parts += ["<h4>Estimates over the folds</h4>",
-                  spread.to_html(float_format=lambda x: f"{x:.4g}", classes="data")]
+                  summary.to_html(float_format=lambda x: f"{x:.4g}", classes="data")]
     return "".join(parts)
 

@@ -45,7 +45,8 @@ def _ids(text: str | None, road_path: str | None, what: str) -> list[int] | None
 def calibrate(train: str | None, out: str, params_file: str | None, data_path: str | None,
               rear_sides: str, workers: int | None, fmt: str) -> None:
     """Estimate the plant's fleet-wide parameters (crown, steering centring, rear axle steer,
-    camber thrust and torque scales, the road's random pull) from road-tested drift times.
+    camber-torque and pneumatic-trail scales, the road's random pull) from road-tested drift
+    times.
 
     Example: driftdoe calibrate --train 1-43 --out params.toml
     """

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from driftdoe.errors import InputError
+from driftdoe.tomlio import read_toml
 
 
 class _Strict(BaseModel):
@@ -47,6 +47,7 @@ class PlantVsRoadtestStage(_SimulationOptions):
     name: str = Field(default="plant-vs-roadtest", pattern=r"^[A-Za-z0-9_-]+$")
     title: str = "The plant against the road test"
     path: Path | None = None
+    rear_sides: Literal["mirrored", "as-printed"] = "mirrored"
 
 
 class ToleranceStudyStage(_SimulationOptions):
@@ -107,14 +108,7 @@ def _key_path(loc: tuple) -> str:
 def load_pipeline(path: str | Path) -> PipelineConfig:
     """Read and validate a pipeline file; an error names the file, the key and what is allowed."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such pipeline file")
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML: {exc}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a UTF-8 text file") from None
+    raw = read_toml(path, "pipeline")
     try:
         return PipelineConfig.model_validate(raw)
     except ValidationError as exc:

@@ -186,48 +186,60 @@ def _tolerance_study(stage: ToleranceStudyStage, ctx: Any) -> Section:
 
 def _plant_vs_roadtest(stage: PlantVsRoadtestStage, ctx: Any) -> Section:
     import numpy as np
+    import pandas as pd
 
     from driftdoe import data
+    from driftdoe.calibration.fit import road_time
+    from driftdoe.calibration.fleet import vehicle_parameters
+    from driftdoe.calibration.validate import scores
 
     path = stage.path or data.ROADTEST_CSV
     road = data.load_roadtest(path)
     ctx.record_input(path)
-    # One run per vehicle, its measured alignment as the plant's parameters.
+    # One run per vehicle, its measured alignment as the plant's parameters (the rear tables
+    # read as the calibration reads them).
     folder = ctx.out_dir / stage.name
     folder.mkdir(parents=True, exist_ok=True)
-    design = road.rename(columns={"vehicle": "run_id", **ROADTEST_TO_PLANT})
+    design = pd.DataFrame(vehicle_parameters(road, stage.rear_sides))
+    design.insert(0, "run_id", road["vehicle"].to_numpy())
     design_file = folder / "design.parquet"
-    design[["run_id", *ROADTEST_TO_PLANT.values()]].to_parquet(design_file, index=False)
+    design.to_parquet(design_file, index=False)
     batch, results, _ = _simulate(design_file, name=stage.name, stage=stage, ctx=ctx)
     sim = results.set_index("run_id").loc[road["vehicle"].to_numpy()]
     measured = road["drift_time_s"].to_numpy(float)
     simulated = sim["drift_time_s"].to_numpy(float)
-    both = np.isfinite(simulated) & (sim["status"].to_numpy() == "ok")
-    r2 = float(np.corrcoef(measured[both], simulated[both])[0, 1] ** 2) if both.sum() > 2 \
-        else float("nan")
+    ok = sim["status"].to_numpy() == "ok"
+    # the pull each run shows: from its crossing time, or from y at the horizon if censored
+    pull = np.where(np.isfinite(simulated), 2 * stage.lane_width_m / simulated ** 2,
+                    2 * np.abs(sim["y_end_m"].to_numpy(float)) / stage.horizon_s ** 2)
+    a_noise = float(ctx.params.road.get("value", 0.0)) if ctx.params is not None else 0.0
+    predicted = np.where(ok, road_time(pull, a_noise, stage.lane_width_m), np.nan)
+    s = scores(measured, predicted)
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    ax.scatter(measured[both], simulated[both], color="#4c78a8")
-    hi = float(max(measured.max(), simulated[both].max(initial=0.0)))
-    ax.plot([0, hi], [0, hi], color="#8c8c8c", lw=1, label="simulated = measured")
+    ax.scatter(measured[ok], predicted[ok], color="#4c78a8")
+    hi = float(max(measured.max(), np.nanmax(predicted, initial=0.0)))
+    ax.plot([0, hi], [0, hi], color="#8c8c8c", lw=1, label="predicted = measured")
     ax.set_xlabel("road test: drift time per lane change [s]")
     ax.set_ylabel("plant FMU [s]" + (", calibrated" if ctx.params is not None else
                                      ", default parameters"))
     ax.legend(frameon=False, fontsize=8)
-    which = (f"the calibration {html.escape(ctx.params.source)} (fleet-wide values, fitted "
-             f"on these same vehicles: in sample; the validation section has the honest "
+    which = (f"the calibration {html.escape(ctx.params.source)} (fleet-wide values fitted on "
+             f"these same vehicles, so this is in sample; the validation section has the "
              f"out-of-sample figures)" if ctx.params is not None else
-             "its default (uncalibrated) vehicle, tyre and steering parameters")
-    text = (f"<p>Each of the {len(road)} road-tested vehicles' measured alignment simulated on "
-            f"the plant with {which}, "
-            f"{stage.horizon_s:g} s hands off at 80 km/h, no crown or wind. {batch.ok} runs ok, "
-            f"{batch.failed} failed; {int((~both).sum())} did not change lane within the horizon "
-            f"or failed. Squared correlation of simulated and measured drift time over the "
-            f"{int(both.sum())} that did: R-sq = {r2:.3f} (the thesis reports 0.45 for its "
-            f"ADAMS model, Figure 3.20). The plant alone has no road noise: a van whose "
-            f"alignment pull is near zero is predicted far slower than any road test.</p>")
+             "its default (uncalibrated) vehicle, tyre and steering parameters, no crown")
+    text = (f"<p>Each of the {len(road)} road-tested vehicles' measured alignment (rear tables "
+            f"read {stage.rear_sides}) simulated on the plant with {which}, "
+            f"{stage.horizon_s:g} s hands off at 80 km/h. {batch.ok} runs ok, {batch.failed} "
+            f"failed; {int((~np.isfinite(simulated)).sum())} did not change lane within the "
+            f"horizon (their time extrapolated from y at the horizon as a constant pull"
+            + (f", and every time combined with the road's random pull of {a_noise:.3g} m/s2"
+               if a_noise else "")
+            + f"). R-sq = {s['r2']:.3f} (1 - SSE/SST), trend-line R-sq {s['r2_trend']:.3f} "
+            f"(the thesis reports 0.45 for its ADAMS model, Figure 3.20), RMSE "
+            f"{s['rmse_s']:.2f} s.</p>")
     return Section(title=stage.title, html=text, notes=_failure_notes(results),
-                   figures=[figure_svg(fig, "Simulated against measured drift time per lane "
+                   figures=[figure_svg(fig, "Plant against measured drift time per lane "
                                             "change, one point per vehicle.")])
 
 
