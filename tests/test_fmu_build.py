@@ -152,3 +152,20 @@ def test_missing_compiler_is_one_clear_run_failure(tmp_path, monkeypatch):
     monkeypatch.setattr(build.shutil, "which", lambda name: None)
     with pytest.raises(RunFailure, match="no C compiler found"):
         build_fmu(force=True)
+
+
+def test_two_concurrent_builds_in_one_checkout_leave_a_valid_fmu(fmu):
+    # both rebuild (--force); the lock on fmus/build/.lock makes the second wait for the first
+    import subprocess
+    import sys
+
+    from fmpy.validation import validate_fmu
+
+    procs = [subprocess.Popen([sys.executable, "-m", "driftdoe", "fmu", "build", "--force"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
+    assert validate_fmu(str(fmu)) == []
+    assert build.STAMP.read_text().strip() == build.source_digest()

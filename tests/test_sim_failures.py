@@ -7,6 +7,7 @@ import pytest
 
 from test_sim_common import alignment_design, build_stub_fmu, plant_fmu, stub_drift_time
 
+from driftdoe.errors import InputError
 from driftdoe.sim import SimSettings, load_mapping, simulate
 
 
@@ -47,12 +48,15 @@ def test_segfaulting_and_erroring_runs_are_recorded_and_the_rest_run(tmp_path, s
         assert abs(row["drift_time_s"] - exact) < 1e-3  # chord interpolation of t^2
 
 
-def test_out_of_range_value_in_the_real_plant_fails_that_run_with_the_fmu_message(tmp_path):
+def test_out_of_range_value_for_the_real_plant_is_refused_before_any_run(tmp_path):
+    # the FMU would refuse it at fmi2SetReal (plant.md check 7); the runner reads the range
+    # from the modelDescription and refuses the design instead of recording failed runs
     plant_fmu()
     design = alignment_design(3, seed=5)
     design.loc[1, "toe_fl"] = 5.0  # plant.md: toe_fl in [-2, 2] deg
     design.to_csv(tmp_path / "d.csv", index=False)
-    simulate(tmp_path / "d.csv", tmp_path / "r.parquet", SimSettings(horizon_s=2.0), workers=1)
-    table = pd.read_parquet(tmp_path / "r.parquet")
-    assert list(table["status"]) == ["ok", "failed", "ok"]
-    assert "toe_fl" in table.loc[1, "error"] and "5" in table.loc[1, "error"]
+    with pytest.raises(InputError, match=r"row 2, column toe_fl \(run_id 2\): 5 is outside "
+                                         r"the range of toe_fl, \[-2, 2\]"):
+        simulate(tmp_path / "d.csv", tmp_path / "r.parquet", SimSettings(horizon_s=2.0),
+                 workers=1)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.csv"]

@@ -122,7 +122,12 @@ def test_inputs_are_held_constant_and_booleans_set(plant):
 @pytest.mark.parametrize("rows, message", [
     ([{"toe_fl": 0.1}], "no run_id column"),
     ([{"run_id": 1, "toe_fl": "abc"}], "row 1, column toe_fl (run_id 1): 'abc' is not a number"),
-    ([{"run_id": 1, "toe_fl": 0.1}, {"run_id": 1, "toe_fl": 0.2}], "appears more than once"),
+    ([{"run_id": 1, "toe_fl": 0.1}, {"run_id": 1, "toe_fl": 0.2}],
+     "run_id 1 appears more than once"),
+    ([{"run_id": 1, "toe_fl": 0.1}, {"run_id": 2, "toe_fl": 5.0}],
+     "row 2, column toe_fl (run_id 2): 5 is outside the range of toe_fl, [-2, 2]"),
+    ([{"run_id": 1, "wind_force@1": -6000.0}],
+     "column wind_force@1 (run_id 1): -6000 is outside the range of wind_force, [-5000, 5000]"),
     ([{"run_id": 1, "y": 0.1}], "column y: 'y' is a output"),
     ([{"run_id": 1, "status": "x"}], "result column"),
 ])

@@ -9,9 +9,10 @@ every such run fail, so the summary says so before anything is simulated.
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-from driftdoe.doe.factors import Factor
+if TYPE_CHECKING:  # factors imports this module for the units; no import circle at run time
+    from driftdoe.doe.factors import Factor
 
 SETTABLE = ("parameter", "input")
 

@@ -19,6 +19,11 @@ import zipfile
 from dataclasses import replace
 from pathlib import Path
 
+try:
+    import fcntl  # POSIX; elsewhere builds are not serialised
+except ImportError:  # pragma: no cover
+    fcntl = None
+
 from driftdoe.errors import InputError, RunFailure
 from driftdoe.fmu import generate
 
@@ -90,13 +95,26 @@ def source_digest() -> str:
 
 
 def build_fmu(force: bool = False) -> Path:
-    """Build fmus/DriftVehicle.fmu if any input changed (or force); return its path."""
+    """Build fmus/DriftVehicle.fmu if any input changed (or force); return its path.
+
+    Builds in one checkout are serialised by a lock on fmus/build/.lock: a second build waits
+    for the first and then finds the FMU current (the FMU itself is replaced atomically)."""
     digest = source_digest()
     target = fmu_path()
-    if not force and target.exists() and STAMP.exists() and STAMP.read_text().strip() == digest:
+
+    def current() -> bool:
+        return target.exists() and STAMP.exists() and STAMP.read_text().strip() == digest
+
+    if not force and current():
         return target
-    _compile_and_pack(generate.load_model(), generate.guid_for(digest), BUILD_DIR, target)
-    STAMP.write_text(digest + "\n")
+    BUILD_DIR.mkdir(parents=True, exist_ok=True)
+    with open(BUILD_DIR / ".lock", "w") as lock:
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        if force or not current():
+            _compile_and_pack(generate.load_model(), generate.guid_for(digest), BUILD_DIR,
+                              target)
+            STAMP.write_text(digest + "\n")
     return target
 
 

@@ -92,6 +92,16 @@ def _number(value, at: str, unit: str | None, integral: bool) -> float | int:
     return x
 
 
+def _in_range(x: float | int, var, at: str) -> float | int:
+    """Refuse a value outside the FMU variable's [min, max] before anything runs (the FMU
+    would refuse it at fmi2SetReal, and every such run would be recorded as failed)."""
+    lo = float(var.min) if var.min is not None else -math.inf
+    hi = float(var.max) if var.max is not None else math.inf
+    if not lo <= x <= hi:
+        raise InputError(f"{at}: {x:g} is outside the range of {var.name}, [{lo:g}, {hi:g}]")
+    return x
+
+
 def _timed_column(column: str, plant: PlantSpec, source, step_s: float, horizon_s: float
                   ) -> tuple[str, int] | None:
     """For "<input>@<t>": the input's FMU name and the communication step index of t."""
@@ -129,7 +139,9 @@ def bind_design(frame: pd.DataFrame, plant: PlantSpec, source: str | Path,
         raise InputError(f"{where(source, row=row, column='run_id')}: missing run_id")
     dup = ids[ids.duplicated()]
     if len(dup):
-        raise InputError(f"{where(source, column='run_id')}: run_id {dup.iloc[0]!r} appears "
+        first = dup.iloc[0]
+        first = first.item() if hasattr(first, "item") else first  # 1, not np.int64(1)
+        raise InputError(f"{where(source, column='run_id')}: run_id {first!r} appears "
                          "more than once; run ids must be unique")
     clash = [c for c in frame.columns if c in reserved]
     if clash:
@@ -171,14 +183,16 @@ def bind_design(frame: pd.DataFrame, plant: PlantSpec, source: str | Path,
             at = f"{where(source, row=i + 1, column=column)} (run_id {run_id})"
             value = values[i, j]
             if column in timed:
-                schedule.append((timed[column], var.vr,
-                                 _number(value, at, var.unit, integral=False)))
+                schedule.append((timed[column], var.vr, _in_range(
+                    _number(value, at, var.unit, integral=False), var, at)))
             elif var.type == "Boolean":
                 bools.append((var.vr, _boolean(value, at)))
             elif var.type in ("Integer", "Enumeration"):
-                ints.append((var.vr, _number(value, at, var.unit, integral=True)))
+                ints.append((var.vr, _in_range(_number(value, at, var.unit, integral=True),
+                                               var, at)))
             else:
-                reals.append((var.vr, _number(value, at, var.unit, integral=False)))
+                reals.append((var.vr, _in_range(_number(value, at, var.unit, integral=False),
+                                                var, at)))
         tasks[run_id] = RunTask(run_id, tuple(reals), tuple(ints), tuple(bools),
                                 tuple(sorted(schedule)))
     return BoundDesign(frame=frame, set_columns=set_columns, passthrough=passthrough,
