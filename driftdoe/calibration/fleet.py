@@ -133,17 +133,19 @@ class FleetPlant:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
     def predict(self, fleet_params: dict[str, float]) -> FleetPrediction:
+        """Every vehicle of the fleet under `fleet_params` (cached)."""
         key = tuple(sorted((k, float(v)) for k, v in fleet_params.items()))
-        if key in self._cache:
-            return self._cache[key]
-        jobs = [{**v, **fleet_params} for v in self.vehicles]
+        if key not in self._cache:
+            self._cache[key] = self.run([{**v, **fleet_params} for v in self.vehicles])
+        return self._cache[key]
+
+    def run(self, jobs: list[dict]) -> FleetPrediction:
+        """Any parameter sets (whole runs' values), spread over the workers; not cached."""
         chunks = np.array_split(np.arange(len(jobs)), self.workers)
         futures = [self._pool.submit(_run_chunk, [jobs[i] for i in idx], self.lane_width_m,
                                      self.horizon_s) for idx in chunks if len(idx)]
         rows = [r for f in futures for r in f.result()]
         self.runs += len(rows)
-        pred = FleetPrediction(drift_time_s=np.array([r[0] for r in rows]),
+        return FleetPrediction(drift_time_s=np.array([r[0] for r in rows], float),
                                direction=np.array([r[1] for r in rows]),
-                               censored=np.array([r[2] for r in rows]))
-        self._cache[key] = pred
-        return pred
+                               censored=np.array([r[2] for r in rows], bool))

@@ -38,6 +38,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "driftdoe.cli.data_cmd",
     "driftdoe.cli.simulate_cmd",
     "driftdoe.cli.calibrate_cmd",
+    "driftdoe.cli.check_cmd",
 )
 
 for _name in _COMMAND_MODULES:

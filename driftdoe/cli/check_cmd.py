@@ -1,0 +1,44 @@
+"""`driftdoe check ALIGNMENT.csv`: will these vans drift, and which tie-rod turn fixes them?"""
+
+from __future__ import annotations
+
+import click
+
+from driftdoe.cli._output import format_option, to_json
+
+
+@click.command("check")
+@click.argument("alignment", type=click.Path(dir_okay=False, path_type=str))
+@click.option("--params", "params_file", type=click.Path(dir_okay=False, path_type=str),
+              default=None, help="Calibration (default data/calibration/roadtest.toml).")
+@click.option("--verdicts", "verdicts_file", type=click.Path(dir_okay=False, path_type=str),
+              default=None, help="Verdict bands (default data/thesis/verdicts.toml).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Worker processes for the plant runs (default: all cores).")
+@format_option
+def check(alignment: str, params_file: str | None, verdicts_file: str | None,
+          workers: int | None, fmt: str) -> None:
+    """Predict each van's drift time per lane change (90 % interval), direction and verdict on
+    the calibrated plant; list the values outside Table 3.10; for a van that is not good, the
+    smallest front-toe change (tie rods) that makes it good, checked on the plant.
+
+    ALIGNMENT: CSV or Parquet with the columns of data/roadtest/vehicles.csv.
+
+    Example: driftdoe check shift.csv --format json
+    """
+    import sys
+
+    from driftdoe.calibration import CALIBRATION_TOML, load_params
+    from driftdoe.data import load_verdicts
+    from driftdoe.quality import check_vehicles, read_alignments
+    from driftdoe.quality.check import to_text
+
+    table = read_alignments(alignment)
+    params = load_params(params_file or CALIBRATION_TOML)
+    verdicts = load_verdicts(verdicts_file) if verdicts_file else None
+    rows = check_vehicles(table, params, verdicts=verdicts, workers=workers)
+    sys.stdout.write(to_json(rows) + "\n" if fmt == "json" else to_text(rows))
+
+
+def register(group: click.Group) -> None:
+    group.add_command(check)

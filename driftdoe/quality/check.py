@@ -1,0 +1,224 @@
+"""Check vans off the line: will this van drift, and which tie-rod turn fixes it?
+
+Input: an alignment-machine table, one row per van, with the road test's columns
+(data/roadtest/vehicles.csv: front_toe_lh ... rear_camber_rh; `vehicle` as the van's id if
+present; drift_time_s and any other column ignored). For each van the calibrated plant
+(a PARAMS.toml, by default data/calibration/roadtest.toml) gives:
+
+- the predicted drift time per lane change at 80 km/h hands off, with the calibration's 90 %
+  prediction interval (residual variance plus the parameters' covariance carried to this van by
+  a finite-difference Jacobian, exactly as `driftdoe validate` scores it), and its direction;
+- the verdict (thesis section 3.1: reject < 7 s, acceptable 7-10 s, good >= 10 s; bands from
+  data/thesis/verdicts.toml or another verdicts file);
+- the values outside the Table 3.10 windows;
+- for a van that is not good, the smallest front-toe change that makes it good, made at the tie
+  rods (the one setting adjusted after production, thesis chapter 4): a change d of the toe
+  difference split over both sides (+d/2 left, -d/2 right, so the total toe stays), both wheels
+  inside the front-toe window afterwards, found on the plant's pull (nearly linear in d) and
+  confirmed by simulating the adjusted van. None when no such change exists.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.stats import t as student_t
+
+from driftdoe.calibration.fit import ROAD_NOISE, road_time, signed_pull
+from driftdoe.calibration.fleet import LANE_WIDTH_M, ROADTEST_TO_PLANT, FleetPlant, \
+    vehicle_parameters
+from driftdoe.calibration.params import ParamSet
+from driftdoe.errors import InputError, where
+
+LEVEL = 0.90
+TOE_COLUMNS = ("front_toe_lh", "front_toe_rh")
+_FIX_ITERATIONS = 4
+
+
+def read_alignments(path: str | Path) -> pd.DataFrame:
+    """The alignment columns (and `vehicle`) of a CSV or Parquet table, checked."""
+    from driftdoe.stats.io import read_table
+
+    table = read_table(path)
+    missing = [c for c in ROADTEST_TO_PLANT if c not in table.columns]
+    if missing:
+        raise InputError(f"{path}: missing column {missing[0]} (the alignment columns are "
+                         f"those of data/roadtest/vehicles.csv: {', '.join(ROADTEST_TO_PLANT)})")
+    out = pd.DataFrame({"vehicle": table["vehicle"] if "vehicle" in table.columns
+                        else np.arange(1, len(table) + 1)})
+    for column in ROADTEST_TO_PLANT:
+        values = pd.to_numeric(table[column], errors="coerce")
+        bad = ~np.isfinite(values.to_numpy(float))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{where(path, row=row + 1, column=column)}: "
+                             f"{table[column].iloc[row]!r} is not a number (degrees)")
+        out[column] = values.to_numpy(float)
+    ids = out["vehicle"]
+    if ids.duplicated().any():
+        first = ids[ids.duplicated()].iloc[0]
+        first = first.item() if hasattr(first, "item") else first
+        raise InputError(f"{where(path, column='vehicle')}: vehicle {first!r} appears more "
+                         "than once")
+    return out
+
+
+def _windows() -> dict[str, tuple[float, float]]:
+    """Table 3.10 window of each road-test column (low, high), degrees."""
+    from driftdoe.data import load_tolerances
+
+    tol = load_tolerances()
+    out = {}
+    for column in ROADTEST_TO_PLANT:
+        row = column.rsplit("_", 1)[0]  # front_toe_lh -> front_toe
+        lo, hi = float(tol.loc[row, "low_deg"]), float(tol.loc[row, "high_deg"])
+        out[column] = (min(lo, hi), max(lo, hi))
+    return out
+
+
+@dataclass(frozen=True)
+class Calibrated:
+    """What a prediction needs from a params file: values, estimate covariance, residual sd."""
+
+    values: dict
+    names: list[str]  # estimated, in covariance order (road_noise_pull last)
+    cov: np.ndarray
+    s: float
+    dof: int
+    a_noise: float
+    rear_sides: str
+
+    @classmethod
+    def from_params(cls, params: ParamSet) -> "Calibrated":
+        prov = params.provenance
+        if not params.estimated or "residual_sd_s" not in prov or not params.covariance:
+            raise InputError(f"{params.source}: not a calibration (no [parameters], residual sd "
+                             "or covariance); write one with `driftdoe calibrate`")
+        return cls(values=dict(params.values), names=list(params.covariance["order"]),
+                   cov=np.array(params.covariance["matrix"], float),
+                   s=float(prov["residual_sd_s"]), dof=int(prov.get("dof", 1)),
+                   a_noise=float(params.road.get("value", 0.0)),
+                   rear_sides=str(prov.get("rear_sides", "as-printed")))
+
+
+def _predict(plant: FleetPlant, cal: Calibrated, jobs: list[dict]):
+    """Predicted time, interval and direction of each job (a van's FMU values)."""
+    base = plant.run([{**j, **cal.values} for j in jobs])
+    pull = signed_pull(base)
+    t = road_time(pull, cal.a_noise)
+    q = pull ** 2 + cal.a_noise ** 2
+    dt_dq = -0.25 * t / q
+    jac = np.zeros((len(jobs), len(cal.names)))
+    for k, name in enumerate(cal.names):
+        if name == ROAD_NOISE:
+            jac[:, k] = dt_dq * 2 * cal.a_noise
+            continue
+        h = 1e-3 * max(abs(cal.values[name]), 0.1)
+        moved = plant.run([{**j, **cal.values, name: cal.values[name] + h} for j in jobs])
+        jac[:, k] = dt_dq * 2 * pull * (signed_pull(moved) - pull) / h
+    var = cal.s ** 2 + np.einsum("ij,jk,ik->i", jac, cal.cov, jac)
+    half = student_t.ppf(0.5 + LEVEL / 2, max(cal.dof, 1)) * np.sqrt(var)
+    return t, np.maximum(t - half, 0.0), t + half, base.direction, pull
+
+
+def _toe_fixes(plant: FleetPlant, cal: Calibrated, jobs: list[dict], pull: np.ndarray,
+               good_s: float, window: tuple[float, float]) -> list[dict | None]:
+    """Smallest toe-difference change d (+d/2 left, -d/2 right) that makes each van good."""
+    target = 2.0 * LANE_WIDTH_M / good_s ** 2  # the pull magnitude at exactly good_s
+    reach = math.sqrt(max(target ** 2 - cal.a_noise ** 2, 0.0)) * 0.97  # a little inside
+
+    def adjusted(job, d):
+        return {**job, "toe_fl": job["toe_fl"] + d / 2, "toe_fr": job["toe_fr"] - d / 2}
+
+    probe = 0.02
+    moved = signed_pull(plant.run([{**adjusted(j, probe), **cal.values} for j in jobs]))
+    slope = (moved - pull) / probe
+    d = np.where(np.abs(slope) > 1e-9, (np.sign(pull) * reach - pull) / slope, np.nan)
+    a = pull.copy()
+    for _ in range(_FIX_ITERATIONS):  # secant steps on the plant itself
+        todo = np.flatnonzero(np.isfinite(d))
+        if not len(todo):
+            break
+        got = signed_pull(plant.run([{**adjusted(jobs[i], d[i]), **cal.values}
+                                     for i in todo]))
+        done = np.abs(got) <= math.sqrt(max(target ** 2 - cal.a_noise ** 2, 0.0))
+        for i, g, ok in zip(todo, got, done):
+            if ok:
+                a[i] = g
+                continue
+            s = (g - pull[i]) / d[i] if d[i] != 0 else np.nan
+            d[i] = (np.sign(pull[i]) * reach - pull[i]) / s if abs(s) > 1e-9 else np.nan
+        if done.all():
+            break
+    fixes: list[dict | None] = []
+    lo, hi = window
+    for i, job in enumerate(jobs):
+        t_after = float(road_time(a[i], cal.a_noise))
+        if not np.isfinite(d[i]) or t_after < good_s:
+            fixes.append(None)
+            continue
+        new = adjusted(job, d[i])
+        if not (lo <= new["toe_fl"] <= hi and lo <= new["toe_fr"] <= hi):
+            fixes.append(None)  # the change would leave the front-toe window
+            continue
+        fixes.append({"front_toe_lh": round(new["toe_fl"], 3),
+                      "front_toe_rh": round(new["toe_fr"], 3),
+                      "change_deg": {"front_toe_lh": round(d[i] / 2, 3),
+                                     "front_toe_rh": round(-d[i] / 2, 3)},
+                      "drift_time_s": t_after})
+    return fixes
+
+
+def check_vehicles(table: pd.DataFrame, params: ParamSet, *, verdicts: pd.DataFrame | None = None,
+                   workers: int | None = None) -> list[dict]:
+    """One dict per van (see the module's docstring)."""
+    from driftdoe.data import load_verdicts, verdict
+
+    cal = Calibrated.from_params(params)
+    bands = verdicts if verdicts is not None else load_verdicts()
+    good_s = float(bands.loc["good", "min_s"])
+    windows = _windows()
+    jobs = vehicle_parameters(table, cal.rear_sides)
+    with FleetPlant(jobs, workers=workers) as plant:
+        t, lo, hi, direction, pull = _predict(plant, cal, jobs)
+        verdict_of = [verdict(x, bands) for x in t]
+        need = [i for i, v in enumerate(verdict_of) if v != "good"]
+        fixes = dict(zip(need, _toe_fixes(plant, cal, [jobs[i] for i in need], pull[need],
+                                          good_s, windows["front_toe_lh"]))) if need else {}
+    out = []
+    for i, row in enumerate(table.itertuples(index=False)):
+        values = row._asdict()
+        outside = [{"parameter": c, "value": values[c], "low": windows[c][0],
+                    "high": windows[c][1]} for c in ROADTEST_TO_PLANT
+                   if not windows[c][0] <= values[c] <= windows[c][1]]
+        vid = values["vehicle"]
+        out.append({"vehicle": vid.item() if hasattr(vid, "item") else vid,
+                    "drift_time_s": float(t[i]), "interval_s": [float(lo[i]), float(hi[i])],
+                    "direction": str(direction[i]), "verdict": verdict_of[i],
+                    "out_of_window": outside, "toe_fix": fixes.get(i)})
+    return out
+
+
+def to_text(rows: list[dict]) -> str:
+    lines = [f"{'vehicle':>8} {'drift s':>8} {'90 % interval':>15} {'dir':>5}  {'verdict':<10} "
+             "fix / out of window"]
+    for r in rows:
+        lo, hi = r["interval_s"]
+        fix = r["toe_fix"]
+        note = (f"toe LH {fix['change_deg']['front_toe_lh']:+.3f}, RH "
+                f"{fix['change_deg']['front_toe_rh']:+.3f} deg -> {fix['drift_time_s']:.1f} s"
+                if fix else ("no toe fix within the window" if r["verdict"] != "good" else ""))
+        if r["out_of_window"]:
+            note += ("; " if note else "") + "out of window: " + ", ".join(
+                f"{o['parameter']} {o['value']:g}" for o in r["out_of_window"])
+        lines.append(f"{r['vehicle']!s:>8} {r['drift_time_s']:8.1f} {lo:7.1f}-{hi:<7.1f} "
+                     f"{r['direction']:>5}  {r['verdict']:<10} {note}")
+    counts = pd.Series([r["verdict"] for r in rows]).value_counts()
+    lines.append("")
+    lines.append(", ".join(f"{k}: {int(counts.get(k, 0))}" for k in ("good", "acceptable",
+                                                                       "reject")))
+    return "\n".join(lines) + "\n"
