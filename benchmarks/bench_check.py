@@ -44,8 +44,8 @@ def main() -> None:
         seconds = time.perf_counter() - t0
     rows = json.loads(out.stdout)
     verdicts = {k: sum(r["verdict"] == k for r in rows) for k in ("good", "acceptable", "reject")}
-    print(json.dumps({"benchmark": "driftdoe check", "vans": len(rows), "seconds": round(seconds, 2),
-                      "target_s": 10.0, "verdicts": verdicts,
+    print(json.dumps({"benchmark": "driftdoe check", "vans": len(rows),
+                      "seconds": round(seconds, 2), "target_s": 10.0, "verdicts": verdicts,
                       "toe_fixes": sum(r["toe_fix"] is not None for r in rows)}, indent=2))
 
 

@@ -57,8 +57,8 @@ def test_a_toe_fix_makes_the_van_good_when_checked_again(fleet_check, tmp_path):
         van = road.loc[r["vehicle"]].copy()
         assert r["verdict"] != "good"
         for side in ("front_toe_lh", "front_toe_rh"):
-            assert r["toe_fix"][side] == pytest.approx(van[side] + r["toe_fix"]["change_deg"][side],
-                                                       abs=2e-3)
+            change = r["toe_fix"]["change_deg"][side]
+            assert r["toe_fix"][side] == pytest.approx(van[side] + change, abs=2e-3)
             assert 0.04 <= r["toe_fix"][side] <= 0.18            # inside the front-toe window
             van[side] = r["toe_fix"][side]
         # the total toe is kept: the change moves the difference only

@@ -78,7 +78,7 @@ class Estimated:
 
 
 # Bounds are physical ranges, narrower than the FMU's min/max where physics says so. The
-# reasoning behind each is in fmus/README.md ("Does the plant predict the road?").
+# reasoning and the road test's verdict on each: README.md, "Does the plant predict the road?".
 DEFAULT_ESTIMATED = (
     Estimated("road_crown", -2.0, 2.0, 0.0, "deg",
               "test-road cross-slope (0 to 3.5 %): the fleet's common pull"),

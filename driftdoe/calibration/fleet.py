@@ -36,7 +36,7 @@ ROADTEST_TO_PLANT = {
 }
 
 # How the rear tables' LH/RH columns are read. The thesis states no convention; "mirrored" reads
-# the rear LH column as the right wheel (see fmus/README.md, "Does the plant predict the road?").
+# the rear LH column as the right wheel (README.md, "Does the plant predict the road?").
 REAR_SIDES = ("as-printed", "mirrored")
 
 LANE_WIDTH_M = 3.5
