@@ -121,6 +121,10 @@ def test_validate_split_reports_held_out_scores_and_baselines(cli, tmp_path):
     assert all(v["lower_90_s"] <= v["predicted_s"] <= v["upper_90_s"] for v in out["vehicles"])
     assert sum(sum(r.values()) for r in out["confusion"].values()) == 22
     assert svg.read_text().lstrip().startswith("<?xml")
+    text = cli("validate", "--train", "1-43", "--test", "44-65")
+    assert text.returncode == 0, text.stderr
+    assert f"test R-sq: {out['test_r2']:.3f}" in text.stdout
+    assert "Per vehicle (held out):" in text.stdout and "linear regression" in text.stdout
 
 
 @pytest.mark.parametrize("args, word", [

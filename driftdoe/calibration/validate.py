@@ -296,6 +296,10 @@ def _to_text(self: Validation) -> str:
     for name, row in tab.iterrows():
         lines.append(name.ljust(width) + "".join(_fmt(row.get(c)).rjust(15) for c in cols))
     lines += ["", "Verdicts (rows measured, columns predicted):", self.confusion().to_string()]
+    per = self.per_vehicle()[["vehicle", "fold", "measured_s", "predicted_s", "lower_90_s",
+                              "upper_90_s", "direction", "predicted_verdict"]]
+    lines += ["", "Per vehicle (held out):",
+              per.to_string(index=False, float_format=lambda x: f"{x:.2f}")]
     if self.calibrations:
         lines += ["", "Estimates (mean over the folds; sd over the folds; the fits' own "
                       "Jacobian sd):"]
