@@ -98,3 +98,18 @@ def test_params_that_are_not_a_calibration_are_refused(cli, tmp_path):
     (tmp_path / "p.toml").write_text("[fixed]\nroad_crown = 0.2\n")
     res = cli("check", str(tmp_path / "a.csv"), "--params", str(tmp_path / "p.toml"))
     assert res.returncode == 2 and "not a calibration" in res.stderr
+
+
+def test_vehicle_check_stage_writes_its_list_and_section(cli, tmp_path):
+    load_roadtest().head(6).to_csv(tmp_path / "shift.csv", index=False)
+    pipeline = tmp_path / "p.toml"
+    pipeline.write_text(f"title = 'Shift'\n[[stages]]\nkind = 'vehicle-check'\n"
+                        f"path = '{tmp_path / 'shift.csv'}'\n")
+    res = cli("run", str(pipeline), "--out", str(tmp_path / "out"))
+    assert res.returncode == 0, res.stderr
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "Checking vans off the line" in html and "6 vans of" in html and "<svg" in html
+    listed = pd.read_csv(tmp_path / "out" / "vehicle-check" / "check.csv")
+    assert list(listed["vehicle"]) == [1, 2, 3, 4, 5, 6]
+    direct = check_vehicles(read_alignments(tmp_path / "shift.csv"), load_params(CALIBRATION_TOML))
+    np.testing.assert_allclose(listed["drift_time_s"], [r["drift_time_s"] for r in direct])

@@ -23,7 +23,8 @@ UNCERTAINTY = ("Jacobian covariance s^2 (J'J)^-1 at the optimum (s^2 = SSE / (n 
                "prediction intervals add s^2, Student t with n - p degrees of freedom")
 
 
-def _relative(path: Path) -> str:
+def relative_to_repo(path: Path) -> str:
+    """A path inside the repository as relative to it (manifests, reports); others as given."""
     root = CALIBRATION_TOML.parents[2]
     try:
         return str(path.resolve().relative_to(root))
@@ -52,7 +53,7 @@ def to_param_set(cal: Calibration, *, road_path: Path, ids: list[int], rear_side
                            "pressures): predicted time = sqrt(2W / sqrt(a^2 + value^2))")
     provenance = {
         "driftdoe_version": versions().get("driftdoe", "unknown"),
-        "data": _relative(road_path),
+        "data": relative_to_repo(road_path),
         "data_sha256": hashlib.sha256(road_path.read_bytes()).hexdigest(),
         "train_ids": [int(i) for i in ids],
         "rear_sides": rear_sides,

@@ -82,8 +82,20 @@ class ValidationStage(_Strict):
     workers: int | None = Field(default=None, ge=1)
 
 
+class VehicleCheckStage(_Strict):
+    """`driftdoe check` on an alignment file (default: the road test) with the pipeline's
+    calibration: predicted verdicts, values outside Table 3.10, tie-rod toe fixes."""
+
+    kind: Literal["vehicle-check"]
+    name: str = Field(default="vehicle-check", pattern=r"^[A-Za-z0-9_-]+$")
+    title: str = "Checking vans off the line"
+    path: Path | None = None
+    workers: int | None = Field(default=None, ge=1)
+
+
 StageConfig = Annotated[Union[RoadtestStage, ThesisStatisticsStage, ToleranceStudyStage,
-                              PlantVsRoadtestStage, ValidationStage], Field(discriminator="kind")]
+                              PlantVsRoadtestStage, ValidationStage, VehicleCheckStage],
+                        Field(discriminator="kind")]
 
 
 class PipelineConfig(_Strict):

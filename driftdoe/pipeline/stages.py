@@ -10,7 +10,7 @@ from typing import Any, Callable
 
 from driftdoe.calibration.fleet import ROADTEST_TO_PLANT
 from driftdoe.pipeline.config import (PlantVsRoadtestStage, RoadtestStage, ThesisStatisticsStage,
-                                      ToleranceStudyStage, ValidationStage)
+                                      ToleranceStudyStage, ValidationStage, VehicleCheckStage)
 from driftdoe.report import Section, figure_svg, table_html
 
 _BAND_COLOURS = {"reject": "#d93025", "acceptable": "#f0b400", "good": "#188038"}
@@ -295,12 +295,64 @@ def _validation(stage: ValidationStage, ctx: Any) -> Section:
         figure_svg(fig2, "Held-out prediction against road test (after Figure 3.20).")])
 
 
+def _vehicle_check(stage: VehicleCheckStage, ctx: Any) -> Section:
+    import pandas as pd
+
+    from driftdoe import data
+    from driftdoe.calibration import CALIBRATION_TOML, load_params
+    from driftdoe.calibration.run import relative_to_repo
+    from driftdoe.quality import check_vehicles, read_alignments
+
+    path = stage.path or data.ROADTEST_CSV
+    ctx.record_input(path)
+    params = ctx.params or load_params(CALIBRATION_TOML)
+    if ctx.params is None:
+        ctx.record_input(CALIBRATION_TOML)
+    rows = check_vehicles(read_alignments(path), params, workers=stage.workers)
+    folder = ctx.out_dir / stage.name
+    folder.mkdir(parents=True, exist_ok=True)
+    table = pd.DataFrame([{
+        "vehicle": r["vehicle"], "drift_time_s": r["drift_time_s"],
+        "lower_90_s": r["interval_s"][0], "upper_90_s": r["interval_s"][1],
+        "direction": r["direction"], "verdict": r["verdict"],
+        "out_of_window": "; ".join(f"{o['parameter']} {o['value']:g}"
+                                   for o in r["out_of_window"]),
+        "toe_change_lh_deg": r["toe_fix"]["change_deg"]["front_toe_lh"] if r["toe_fix"] else None,
+        "toe_change_rh_deg": r["toe_fix"]["change_deg"]["front_toe_rh"] if r["toe_fix"] else None,
+        "drift_time_after_fix_s": r["toe_fix"]["drift_time_s"] if r["toe_fix"] else None}
+        for r in rows])
+    out_csv = folder / "check.csv"
+    table.to_csv(out_csv, index=False)
+    ctx.artifacts.append(str(out_csv))
+    counts = table["verdict"].value_counts()
+    fixable = table["toe_change_lh_deg"].notna()
+    text = (f"<p>{len(table)} vans of {html.escape(relative_to_repo(Path(path)))} checked on the "
+            f"calibrated plant "
+            f"({html.escape(str(params.source))}): predicted {int(counts.get('good', 0))} good, "
+            f"{int(counts.get('acceptable', 0))} acceptable, {int(counts.get('reject', 0))} "
+            f"reject; {int(fixable.sum())} of the {int((table['verdict'] != 'good').sum())} "
+            f"that are not good can be made good by a front-toe change at the tie rods inside "
+            f"the toe window (checked on the plant); {int((table['out_of_window'] != '').sum())} "
+            f"have a value outside Table 3.10. The full list is {html.escape(out_csv.name)}."
+            f"</p>")
+    fixes = table[fixable][["vehicle", "drift_time_s", "verdict", "toe_change_lh_deg",
+                            "toe_change_rh_deg", "drift_time_after_fix_s"]]
+    parts = [text]
+    if len(fixes):
+        parts += ["<h4>Vans a tie-rod turn makes good</h4>",
+                  table_html(fixes, float_format="{:.3f}")]
+    return Section(title=stage.title, html="".join(parts), figures=[_drift_histogram(
+        table["drift_time_s"], what="vans", caption="Predicted drift time per lane change of "
+        "the checked vans, with the verdict bands.")])
+
+
 _STAGES: dict[str, Callable[[Any, Any], Section]] = {
     "roadtest": _roadtest,
     "thesis-statistics": _thesis_statistics,
     "tolerance-study": _tolerance_study,
     "plant-vs-roadtest": _plant_vs_roadtest,
     "validation": _validation,
+    "vehicle-check": _vehicle_check,
 }
 
 
