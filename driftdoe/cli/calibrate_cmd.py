@@ -98,11 +98,11 @@ def validate(train: str | None, test: str | None, cv: str | None, seed: int,
     if cv and (train or test):
         raise click.UsageError("--cv cannot be combined with --train/--test")
     base = load_params(params_file) if params_file else None
-    progress = None
-    if fmt != "json" and sys.stderr.isatty():
-        def progress(k: int, n: int) -> None:
-            sys.stderr.write(f"\rvalidate: fold {k}/{n}")
-            sys.stderr.flush()
+    def show_fold(k: int, n: int) -> None:
+        sys.stderr.write(f"\rvalidate: fold {k}/{n}")
+        sys.stderr.flush()
+
+    progress = show_fold if fmt != "json" and sys.stderr.isatty() else None
     result = validate_roadtest(data_path, cv=cv, train_ids=_ids(train, data_path, "--train"),
                                test_ids=_ids(test, data_path, "--test"), rear_sides=rear_sides,
                                base=base, seed=seed, workers=workers, progress=progress)

@@ -60,9 +60,9 @@ def regress_cmd(data_path, response, terms, interactions, fmt, html_path, coding
     Example: driftdoe stats regress --data runs.csv --response y --terms a,b,c --interactions 2 --format json
     """
     from driftdoe.stats import regress
-    from driftdoe.stats.io import read_table
+    from driftdoe.tables import read_table
 
-    df = read_table(data_path)
+    df = read_table(data_path, "data")
     _finish(regress(df, response, _split(terms), interactions=interactions, coding=coding,
                     source=str(data_path)), fmt, html_path)
 
@@ -78,9 +78,9 @@ def anova_cmd(data_path, response, terms, interactions, fmt, html_path, coding, 
     Example: driftdoe stats anova --data runs.csv --response y --terms a,b,c --interactions 2
     """
     from driftdoe.stats import anova
-    from driftdoe.stats.io import read_table
+    from driftdoe.tables import read_table
 
-    df = read_table(data_path)
+    df = read_table(data_path, "data")
     _finish(anova(df, response, _split(terms), interactions=interactions, coding=coding,
                   term_rows=term_rows, source=str(data_path)), fmt, html_path)
 
@@ -102,9 +102,9 @@ def stepwise_cmd(data_path, response, terms, interactions, fmt, html_path, codin
     Example: driftdoe stats stepwise --data cement.csv --response y --terms x1,x2,x3,x4 --alpha-enter 0.15 --alpha-remove 0.15
     """
     from driftdoe.stats import stepwise
-    from driftdoe.stats.io import read_table
+    from driftdoe.tables import read_table
 
-    df = read_table(data_path)
+    df = read_table(data_path, "data")
     _finish(stepwise(df, response, _split(terms), interactions=interactions, coding=coding,
                      method=method, alpha_enter=alpha_enter, alpha_remove=alpha_remove,
                      forced=_split(force), hierarchy=hierarchy, source=str(data_path)),
@@ -123,9 +123,9 @@ def effects_cmd(data_path, response, terms, interactions, fmt, html_path, alpha,
     Example: driftdoe stats effects --data doe_runs.csv --response drift_time_s --terms a,b,c,d --interactions 2
     """
     from driftdoe.stats import effects
-    from driftdoe.stats.io import read_table
+    from driftdoe.tables import read_table
 
-    df = read_table(data_path)
+    df = read_table(data_path, "data")
     res = effects(df, response, _split(terms), interactions=interactions, alpha=alpha,
                   source=str(data_path))
     if plot_path is not None:

@@ -104,13 +104,13 @@ def read_design(path: str | os.PathLike):
     """(table, manifest or None) of a design file written by write_design."""
     import pandas as pd
 
+    from driftdoe.tables import read_table
+
     path = Path(path)
-    suffix = _suffix(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such design file")
+    _suffix(path)
+    table = read_table(path, "design")
     doc = None
-    if suffix == ".csv":
-        table = pd.read_csv(path)
+    if path.suffix.lower() == ".csv":
         # CSV loses the dtype of whole-number floats (coded -1, 0, 1): every design column but
         # the three counters is float, as written.
         floats = [c for c in table.columns if c not in INT_COLUMNS
@@ -119,10 +119,8 @@ def read_design(path: str | os.PathLike):
     else:
         import pyarrow.parquet as pq
 
-        t = pq.read_table(path)
-        raw = (t.schema.metadata or {}).get(METADATA_KEY)
+        raw = (pq.read_schema(path).metadata or {}).get(METADATA_KEY)
         doc = json.loads(raw) if raw else None
-        table = t.to_pandas()
     side = manifest_path(path)
     if doc is None and side.is_file():
         doc = json.loads(side.read_text())

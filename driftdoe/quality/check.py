@@ -41,9 +41,9 @@ _FIX_ITERATIONS = 4
 
 def read_alignments(path: str | Path) -> pd.DataFrame:
     """The alignment columns (and `vehicle`) of a CSV or Parquet table, checked."""
-    from driftdoe.stats.io import read_table
+    from driftdoe.tables import read_table
 
-    table = read_table(path)
+    table = read_table(path, "alignment")
     missing = [c for c in ROADTEST_TO_PLANT if c not in table.columns]
     if missing:
         raise InputError(f"{path}: missing column {missing[0]} (the alignment columns are "

@@ -41,18 +41,9 @@ class BoundDesign:
 
 def read_design(path: str | Path) -> pd.DataFrame:
     """Read a design file (.csv or .parquet) as a DataFrame, without interpreting it."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: design file not found")
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".csv":
-            return pd.read_csv(path)
-        if suffix in (".parquet", ".pq"):
-            return pd.read_parquet(path)
-    except (ValueError, OSError, pd.errors.ParserError) as exc:
-        raise InputError(f"{path}: not a readable design table ({exc})") from None
-    raise InputError(f"{path}: unknown design format '{suffix}'; allowed: .csv, .parquet")
+    from driftdoe.tables import read_table
+
+    return read_table(path, "design")
 
 
 def design_fingerprint(frame: pd.DataFrame) -> str:

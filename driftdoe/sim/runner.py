@@ -84,10 +84,6 @@ def simulate(design: str | Path, out: str | Path, settings: SimSettings | None =
     params: a driftdoe.calibration.ParamSet (--params): its values are set on every run whose
     design does not set that variable itself (a design column wins).
     """
-    from tqdm import tqdm
-
-    from driftdoe.versions import versions
-
     started = time.monotonic()
     settings = settings or SimSettings()
     design, out = Path(design), Path(out)
