@@ -262,3 +262,19 @@ def test_run_params_option_is_checked_too(cli, tmp_path):
     assert res.returncode == 2
     assert res.stderr.startswith("driftdoe: error: --params: ") and "[1200, 2600]" in res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_rerun_of_a_changed_pipeline_replaces_its_stale_results(cli, tmp_path):
+    # the same report folder, first the default plant, then the calibration: the stage's old
+    # results (another batch) are replaced, not refused and not mixed in
+    out = tmp_path / "out"
+    stage = "[[stages]]\nkind = 'plant-vs-roadtest'\nhorizon_s = 10.0\n"
+    plain, calibrated = tmp_path / "a.toml", tmp_path / "b.toml"
+    plain.write_text("title = 'a'\n" + stage)
+    calibrated.write_text(f"title = 'b'\nparams = '{CALIBRATION_TOML}'\n" + stage)
+    for pipeline in (plain, calibrated):
+        res = cli("run", str(pipeline), "--out", str(out))
+        assert res.returncode == 0, res.stderr
+    manifest = json.loads((out / "plant-vs-roadtest" / "results.manifest.json").read_text())
+    assert manifest["inputs"]["params"] == str(CALIBRATION_TOML)
+    assert "calibrated" in (out / "report.html").read_text()

@@ -65,6 +65,23 @@ def road_time(pull, a_noise: float, lane_width_m: float = LANE_WIDTH_M) -> np.nd
     return np.sqrt(2.0 * lane_width_m / np.sqrt(np.asarray(pull, float) ** 2 + a_noise ** 2))
 
 
+def road_time_jacobian(pull, dpull: np.ndarray, a_noise: float) -> np.ndarray:
+    """d road_time / d (x, a_n) for every vehicle, from the pulls and d pull / d x: the chain
+    rule through t = sqrt(2W) q^(-1/4), q = a^2 + a_n^2; the a_n column (last) analytic."""
+    a = np.asarray(pull, float)
+    dt_dq = -0.25 * road_time(a, a_noise) / (a ** 2 + a_noise ** 2)
+    return np.column_stack([(dt_dq * 2 * a)[:, None] * dpull, dt_dq * 2 * a_noise])
+
+
+def prediction_interval(t, jac: np.ndarray, cov: np.ndarray, s: float, dof: int,
+                        level: float = 0.90) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t and its `level` prediction interval: residual variance s^2 plus the parameters'
+    g' cov g (g = the vehicle's row of jac), Student t with dof degrees of freedom."""
+    var = s ** 2 + np.einsum("ij,jk,ik->i", jac, cov, jac)
+    half = student_t.ppf(0.5 + level / 2.0, max(dof, 1)) * np.sqrt(var)
+    return t, np.maximum(t - half, 0.0), t + half
+
+
 @dataclass(frozen=True)
 class Estimated:
     """One fleet-wide parameter to estimate: search bounds, start and unit."""
@@ -117,10 +134,8 @@ class TimeFit:
 
     def interval(self, level: float = 0.90) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Predicted drift time and its `level` prediction interval (s), every vehicle."""
-        t = self.predicted()
-        var = self.s ** 2 + np.einsum("ij,jk,ik->i", self.jac, self.cov, self.jac)
-        half = student_t.ppf(0.5 + level / 2.0, self.dof) * np.sqrt(var)
-        return t, np.maximum(t - half, 0.0), t + half
+        return prediction_interval(self.predicted(), self.jac, self.cov, self.s, self.dof,
+                                   level)
 
 
 def fit_times(pull: Callable[[np.ndarray], np.ndarray], starts: list[np.ndarray],
@@ -163,10 +178,7 @@ def fit_times(pull: Callable[[np.ndarray], np.ndarray], starts: list[np.ndarray]
         """d t_road / d v for every vehicle: chain rule through the pull, a_n analytic."""
         x, an = v[:-1], v[-1]
         a = pull_at(x)
-        q = a ** 2 + an ** 2
-        t = road_time(a, an)
-        dt_dq = -0.25 * t / q  # t = sqrt(2W) q^(-1/4)
-        return np.column_stack([(dt_dq * 2 * a)[:, None] * dpull(x, a), dt_dq * 2 * an])
+        return road_time_jacobian(a, dpull(x, a), an)
 
     scored = []
     for x0 in starts:

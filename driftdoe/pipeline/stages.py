@@ -118,12 +118,22 @@ def _simulate(design_file: Path, *, name: str, stage: Any, ctx: Any):
     import pandas as pd
 
     from driftdoe.sim import SimSettings, simulate
+    from driftdoe.sim.store import StaleResults, remove_results
 
     settings = SimSettings(lane_width_m=stage.lane_width_m, horizon_s=stage.horizon_s,
                            stop_at_crossing=stage.stop_at_crossing)
     results_file = design_file.with_name("results.parquet")
-    batch = simulate(design_file, results_file, settings, executor=stage.executor,
-                     workers=stage.workers, params=ctx.params)
+    def run():
+        return simulate(design_file, results_file, settings, executor=stage.executor,
+                        workers=stage.workers, params=ctx.params)
+
+    try:
+        batch = run()
+    except StaleResults:
+        # the report folder is the pipeline's own: results of another plant, calibration or
+        # design (an earlier run of a changed pipeline) are replaced, not resumed
+        remove_results(results_file)
+        batch = run()
     ctx.settings.setdefault(name, {})["simulation"] = settings.to_dict()
     ctx.artifacts += [str(design_file), str(results_file)]
     return batch, pd.read_parquet(results_file), results_file

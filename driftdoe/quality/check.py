@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.stats import t as student_t
 
-from driftdoe.calibration.fit import ROAD_NOISE, road_time, signed_pull
+from driftdoe.calibration.fit import (ROAD_NOISE, prediction_interval, road_time,
+                                      road_time_jacobian, signed_pull)
 from driftdoe.calibration.fleet import LANE_WIDTH_M, ROADTEST_TO_PLANT, FleetPlant, \
     vehicle_parameters
 from driftdoe.calibration.params import ParamSet
@@ -98,7 +98,11 @@ class Calibrated:
         if not params.estimated or "residual_sd_s" not in prov or not params.covariance:
             raise InputError(f"{params.source}: not a calibration (no [parameters], residual sd "
                              "or covariance); write one with `driftdoe calibrate`")
-        return cls(values=dict(params.values), names=list(params.covariance["order"]),
+        order = list(params.covariance.get("order", []))
+        if not order or order[-1] != ROAD_NOISE or set(order[:-1]) - set(params.values):
+            raise InputError(f"{params.source}, key covariance.order: expected the estimated "
+                             f"parameters, then {ROAD_NOISE} last")
+        return cls(values=dict(params.values), names=order,
                    cov=np.array(params.covariance["matrix"], float),
                    s=float(prov["residual_sd_s"]), dof=int(prov.get("dof", 1)),
                    a_noise=float(params.road.get("value", 0.0)),
@@ -109,20 +113,16 @@ def _predict(plant: FleetPlant, cal: Calibrated, jobs: list[dict]):
     """Predicted time, interval and direction of each job (a van's FMU values)."""
     base = plant.run([{**j, **cal.values} for j in jobs])
     pull = signed_pull(base)
-    t = road_time(pull, cal.a_noise)
-    q = pull ** 2 + cal.a_noise ** 2
-    dt_dq = -0.25 * t / q
-    jac = np.zeros((len(jobs), len(cal.names)))
-    for k, name in enumerate(cal.names):
-        if name == ROAD_NOISE:
-            jac[:, k] = dt_dq * 2 * cal.a_noise
-            continue
+    plant_names = [n for n in cal.names if n != ROAD_NOISE]  # the calibration puts a_n last
+    dpull = np.empty((len(jobs), len(plant_names)))
+    for k, name in enumerate(plant_names):
         h = 1e-3 * max(abs(cal.values[name]), 0.1)
         moved = plant.run([{**j, **cal.values, name: cal.values[name] + h} for j in jobs])
-        jac[:, k] = dt_dq * 2 * pull * (signed_pull(moved) - pull) / h
-    var = cal.s ** 2 + np.einsum("ij,jk,ik->i", jac, cal.cov, jac)
-    half = student_t.ppf(0.5 + LEVEL / 2, max(cal.dof, 1)) * np.sqrt(var)
-    return t, np.maximum(t - half, 0.0), t + half, base.direction, pull
+        dpull[:, k] = (signed_pull(moved) - pull) / h
+    jac = road_time_jacobian(pull, dpull, cal.a_noise)
+    t, lo, hi = prediction_interval(road_time(pull, cal.a_noise), jac, cal.cov, cal.s, cal.dof,
+                                    LEVEL)
+    return t, lo, hi, base.direction, pull
 
 
 def _toe_fixes(plant: FleetPlant, cal: Calibrated, jobs: list[dict], pull: np.ndarray,

@@ -53,10 +53,25 @@ def _first_difference(a: dict, b: dict, prefix: str = "") -> str:
     return "?"
 
 
-def _refuse(out: Path, old: dict, new: dict) -> InputError:
+class StaleResults(InputError):
+    """`out` holds (finished or partial) results of another batch: refused, never mixed."""
+
+    def __init__(self, out: Path, message: str):
+        super().__init__(message)
+        self.out = out
+
+
+def _refuse(out: Path, old: dict, new: dict) -> StaleResults:
     what = _first_difference(old, new)
-    return InputError(f"{out}: already holds results of a different batch ({what} differs); "
-                      "use another --out or delete it to start over")
+    return StaleResults(out, f"{out}: already holds results of a different batch ({what} "
+                             "differs); use another --out or delete it to start over")
+
+
+def remove_results(out: Path) -> None:
+    """Delete a results file, its manifest and its resume state (whatever of them exists)."""
+    for path in (out, manifest_path(out)):
+        path.unlink(missing_ok=True)
+    shutil.rmtree(partial_dir(out), ignore_errors=True)
 
 
 def _write_atomic(path: Path, text: str) -> None:
