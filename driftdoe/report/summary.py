@@ -289,7 +289,9 @@ def _ranking_card(items: list[Published], kinds_run: set[str]) -> str:
     rank = {"road test": 0, "plant": 1, "thesis": 2}
     columns = sorted((p.value for p in items), key=lambda c: rank.get(c.source, 1))
     depth = max(len(c.order) for c in columns)
-    head = "".join(f"<th>{html.escape(c.what)}</th>" for c in columns)
+    # each column's basis as its header's tooltip (the summary has no line to spare for it)
+    head = "".join(f'<th title="{html.escape(c.basis)}">{html.escape(c.what)}</th>'
+                   if c.basis else f"<th>{html.escape(c.what)}</th>" for c in columns)
     rows = "".join("<tr><td>" + str(i + 1) + "</td>" + "".join(
         f"<td>{html.escape(c.order[i]) if i < len(c.order) else ''}</td>" for c in columns)
         + "</tr>" for i in range(min(depth, 6)))
@@ -369,7 +371,8 @@ def _window_card(items: list[Published]) -> str:
     recommended = _recommended_html(w)
     probs = ""
     if w.tighten_probability:  # the three likeliest: the section has them all
-        probs = (" P(the one to tighten first): " + ", ".join(
+        probs = (" P(the tolerance to tighten first, by its share of the pull's variance): "
+                 + ", ".join(
             f"{k} {p:.2f}" for k, p in sorted(w.tighten_probability.items(),
                                               key=lambda kv: -kv[1])[:3] if p > 0) + ".")
     shares = w.road_shares or w.shares
