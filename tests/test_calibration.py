@@ -181,6 +181,25 @@ def test_the_coupling_at_its_physical_value_is_a_param_set_beside_the_calibratio
     assert flat.values["rear_axle_steer_coupling"] == stored.values["rear_axle_steer_coupling"]
 
 
+def test_the_fitted_terms_sentence_gives_each_flag_its_value_and_range():
+    """check and window say, in one line, the flagged terms their answers rest on."""
+    from driftdoe.calibration.params import fitted_terms_sentence, flags
+
+    why = flags(load_params(CALIBRATION_TOML))
+    line = fitted_terms_sentence(why, "data/calibration/roadtest.toml")
+    assert line.startswith(f"These answers rest on {len(why)} fitted terms outside their "
+                           "physical range; data/calibration/roadtest.toml says why: ")
+    assert line.count("(physical [") == len(why) and line.endswith(").")
+    one = fitted_terms_sentence({"road_crown": "road_crown = 0.3 deg is outside its physical "
+                                               "range [0, 0]: a pull every van shares"})
+    assert one == ("These answers rest on 1 fitted term outside its physical range: "
+                   "road_crown = 0.3 deg (physical [0, 0]).")
+    # a flag of another kind (at a search bound) is given up to its reason
+    bound = fitted_terms_sentence({"x": "x = 2 is at its search bound: not identified"})
+    assert bound.endswith(": x = 2 is at its search bound.")
+    assert fitted_terms_sentence({}) == ""
+
+
 # ------------------------------------------------------------------ CLI: calibrate, validate
 @pytest.fixture(scope="module")
 def split_validation(tmp_path_factory):

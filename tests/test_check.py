@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import json
 
 import numpy as np
@@ -9,6 +10,7 @@ import pandas as pd
 import pytest
 
 from driftdoe.calibration import CALIBRATION_TOML, load_params
+from driftdoe.calibration.params import flags
 from driftdoe.data import ROADTEST_CSV, load_roadtest
 from driftdoe.jsonio import to_json
 from driftdoe.quality import check_vehicles, read_alignments
@@ -113,9 +115,12 @@ def test_check_result_renderings(fleet_check):
     r = fleet_check
     doc = r.to_dict()
     assert len(doc) == len(r) == 65 and doc[0] == {**r.vans[0].to_dict(),
-                                                   "rear_sides": "mirrored"}
+                                                   "rear_sides": "mirrored",
+                                                   "fitted_terms": list(r.fitted_terms)}
     assert list(doc[0]) == ["vehicle", "drift_time_s", "interval_s", "direction", "verdict",
-                            "out_of_window", "toe_fix", "probabilities", "rear_sides"]
+                            "out_of_window", "toe_fix", "probabilities", "rear_sides",
+                            "fitted_terms"]
+    assert r.fitted_terms == flags(load_params(CALIBRATION_TOML))
     assert json.loads(to_json(r)) == json.loads(to_json(doc))
     counts = r.counts()
     assert sum(counts.values()) == 65
@@ -129,9 +134,10 @@ def test_check_result_renderings(fleet_check):
     fixable = [v for v in r if v.toe_fix]
     assert table["toe_change_lh_deg"].notna().sum() == len(fixable)
     text = r.to_text()
-    assert text.splitlines()[-1] == r.reading() and "rear tables read mirrored" in r.reading()
-    assert text.splitlines()[-2] == ", ".join(f"{k}: {n}" for k, n in counts.items())
-    assert text.splitlines()[-3] == r.expected_sentence()
+    assert text.splitlines()[-1] == r.fitted_sentence() != ""
+    assert text.splitlines()[-2] == r.reading() and "rear tables read mirrored" in r.reading()
+    assert text.splitlines()[-3] == ", ".join(f"{k}: {n}" for k, n in counts.items())
+    assert text.splitlines()[-4] == r.expected_sentence()
     v1 = r.vans[0]
     assert f"{v1.probabilities['good']:6.2f}" in text.splitlines()[1]
     v4 = next(v for v in r if v.vehicle == 4)
@@ -146,6 +152,7 @@ def test_check_result_renderings(fleet_check):
                            f"{100 * r.expected['reject']:.0f} %")
     assert "The full list is check.csv." in page and "<details>" in page
     assert "rear tables read mirrored" in page  # the reading, as in the text
+    assert html.escape(r.fitted_sentence()) in page  # and the fitted terms
     assert ("Vans a tie-rod turn helps" in page) == bool(fixable)
     shares = r.shares_table({"reject": 9, "acceptable": 27, "good": 29})
     assert list(shares["verdict"]) == ["reject", "acceptable", "good"]
@@ -164,8 +171,13 @@ def test_cli_json_is_the_documented_list(cli, tmp_path):
     rows = json.loads(res.stdout)
     assert [r["vehicle"] for r in rows] == [1, 2, 3, 4, 5]
     assert set(rows[0]) == {"vehicle", "drift_time_s", "interval_s", "direction", "verdict",
-                            "out_of_window", "toe_fix", "probabilities", "rear_sides"}
+                            "out_of_window", "toe_fix", "probabilities", "rear_sides",
+                            "fitted_terms"}
     assert {r["rear_sides"] for r in rows} == {"mirrored"}  # the calibration's reading
+    # the calibration's flagged terms every answer rests on, as the file flags them
+    why = flags(load_params(CALIBRATION_TOML))
+    flagged = list(why)
+    assert flagged and all(r["fitted_terms"] == flagged for r in rows)
     for r in rows:
         assert set(r["probabilities"]) == {"reject", "acceptable", "good"}
         if r["toe_fix"]:
@@ -173,6 +185,12 @@ def test_cli_json_is_the_documented_list(cli, tmp_path):
                                          "drift_time_s", "probabilities"}
     text = cli("check", str(tmp_path / "shift.csv"))
     assert text.returncode == 0 and "verdict" in text.stdout and "good:" in text.stdout
+    said = [ln for ln in text.stdout.splitlines() if ln.startswith("These answers rest on")]
+    assert len(said) == 1 and f"{len(flagged)} fitted terms" in said[0], text.stdout
+    for name in flagged:  # each with its value, as the file's flag gives it
+        assert why[name].split(" is outside")[0] in said[0], name
+    assert "road_crown = " in said[0] and "(physical [0, 0])" in said[0]  # a crown-free road
+    assert "data/calibration/roadtest.toml says why" in said[0]
 
 
 def test_check_names_values_by_column_and_says_the_rear_reading(cli, tmp_path):

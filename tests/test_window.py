@@ -3,6 +3,7 @@ the surrogate's validation, Sobol indices, and the cheapest window for a target.
 
 from __future__ import annotations
 
+import html
 import json
 from dataclasses import replace
 
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 from driftdoe.calibration import CALIBRATION_TOML, load_params
+from driftdoe.calibration.params import flags
 from driftdoe.data import load_tolerances, load_verdicts
 from driftdoe.jsonio import to_json
 from driftdoe.quality.check import Calibrated
@@ -254,8 +256,13 @@ def test_window_study_renderings(optimized):
     assert list(doc) == ["window", "n", "seed", "method", "plant", "plant_runs", "share", "ci",
                          "ci_level", "rerun_interval", "reset_share", "drift_time_s",
                          "drift_left_share", "sobol", "surrogate", "verdicts", "notes",
-                         "optimize"]
+                         "fitted_terms", "optimize"]
     assert doc["notes"] == []  # no tolerance of 0 in Table 3.10
+    # the calibration's flagged terms the shares and the ranking rest on, said in every output
+    assert doc["fitted_terms"] == flags(load_params(CALIBRATION_TOML)) != {}
+    assert r.fitted_sentence().startswith(f"These answers rest on {len(doc['fitted_terms'])} "
+                                          "fitted terms")
+    assert r.fitted_sentence() in r.to_text() and html.escape(r.fitted_sentence()) in r.to_html()
     assert "_times" not in doc and doc["optimize"]["recommended"] == r.optimize.recommended
     assert doc["drift_time_s"]["median"] == pytest.approx(np.median(r.drift_times_s))
     json.loads(to_json(r))  # strict JSON
@@ -348,6 +355,8 @@ def test_window_cli_json(cli, tmp_path):
     assert axes == ["axes_1", "axes_2", "axes_3", "axes_4"]
     text = cli("window", str(TABLE), "--n", "2000", "--sobol-n", "64")
     assert text.returncode == 0 and "Tighten first:" in text.stdout
+    # the command names the calibration whose flags it says
+    assert doc["fitted_terms"] and "data/calibration/roadtest.toml says why" in text.stdout
 
 
 def test_a_zero_tolerance_is_said_not_dropped_silently(cli, tmp_path):

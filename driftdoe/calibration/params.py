@@ -19,6 +19,7 @@ runs.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -72,6 +73,27 @@ def flags(params: ParamSet) -> dict[str, str]:
     if params.road.get("flag"):
         out["road_noise_pull"] = str(params.road["flag"])
     return out
+
+
+_FLAG_HEAD = re.compile(r"^(?P<name>\S+) = (?P<value>.+?) is outside its physical range "
+                        r"(?P<range>\[[^\]]*\])")
+
+
+def fitted_terms_sentence(fitted: dict[str, str], source: str = "") -> str:
+    """One line naming the calibration's flagged terms that an answer rests on, each with its
+    value and physical range ('' when there are none): for check's and window's outputs, which
+    rest on them as the report's summary says. The file (`source`) says why each is flagged."""
+    if not fitted:
+        return ""
+    heads = []
+    for name, flag in fitted.items():
+        m = _FLAG_HEAD.match(flag)
+        heads.append(f"{name} = {m['value']} (physical {m['range']})" if m
+                     else flag.split(":", 1)[0])
+    n = len(fitted)
+    where = f"; {source} says why" if source else ""
+    return (f"These answers rest on {n} fitted term{'s' if n > 1 else ''} outside "
+            f"{'their' if n > 1 else 'its'} physical range{where}: " + "; ".join(heads) + ".")
 
 
 EMPIRICAL_COUPLING = "rear_axle_steer_coupling"

@@ -102,6 +102,7 @@ def window(window_file: str, params_file: str | None, verdicts_file: str | None,
                       posterior=stored_posterior(params),
                       parameter_uncertainty=not fixed_parameters,
                       physical_cal=physical_calibration(params), on_run=bar.update,
+                      calibration=str(params.source or ""),
                       on_step=bar.set_postfix_str)
         result = score_window(spec, study, optimize=opt)
     if plot_file:

@@ -581,7 +581,8 @@ def _tolerance_window(stage: ToleranceWindowStage, ctx: Any) -> Section:
     study = Study(cal=Calibrated.from_params(params), bands=load_verdicts(), seed=stage.seed,
                   n=stage.n, direct=stage.direct, sobol_n=stage.sobol_n, workers=stage.workers,
                   executor=stage.executor, posterior=stored_posterior(params),
-                  physical_cal=physical_calibration(params))
+                  physical_cal=physical_calibration(params),
+                  calibration=str(params.source or ""))
     r = score_window(window, study, optimize=opt)
     ctx.seeds[stage.name] = stage.seed
     folder = ctx.out_dir / stage.name

@@ -29,7 +29,7 @@ vehicle-check stage render the same object.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,7 @@ import pandas as pd
 from driftdoe import alignment
 from driftdoe.calibration.fit import prediction_interval
 from driftdoe.calibration.fleet import Fleet
-from driftdoe.calibration.params import ParamSet
+from driftdoe.calibration.params import ParamSet, flags
 from driftdoe.errors import InputError, where
 from driftdoe.metrics.road import ROAD_NOISE, road_time, road_time_jacobian, signed_pull
 from driftdoe.quality.check_result import CheckResult, VanCheck
@@ -117,6 +117,7 @@ class Calibrated:
     dof: int
     a_noise: float
     rear_sides: str
+    fitted: dict = field(default_factory=dict)  # the file's flags: the fitted terms it rests on
 
     @classmethod
     def from_params(cls, params: ParamSet) -> "Calibrated":
@@ -132,7 +133,8 @@ class Calibrated:
                    cov=np.array(params.covariance["matrix"], float),
                    s=float(prov["residual_sd_s"]), dof=int(prov.get("dof", 1)),
                    a_noise=float(params.road.get("value", 0.0)),
-                   rear_sides=str(prov.get("rear_sides", "as-printed")))
+                   rear_sides=str(prov.get("rear_sides", "as-printed")),
+                   fitted=flags(params))
 
 
 def _predict(plant: Fleet, cal: Calibrated, jobs: list[dict]):
@@ -229,7 +231,8 @@ def check_vehicles(table: pd.DataFrame, params: ParamSet, *, verdicts: pd.DataFr
     else:
         result = _probabilistic_check(table, params, cal, bands, plant, source, target_good,
                                       on_run)
-    return replace(result, rear_sides=cal.rear_sides, notes=notes + tuple(result.notes))
+    return replace(result, rear_sides=cal.rear_sides, notes=notes + tuple(result.notes),
+                   fitted_terms=dict(cal.fitted))
 
 
 def _van(row, windows, rear_sides: str, **found) -> VanCheck:

@@ -89,6 +89,15 @@ class CheckResult:
     noise_model: str = ""                    # the road's measurement model of the posterior
     notes: tuple[str, ...] = ()              # warnings for the user (the CLI's stderr)
     rear_sides: str = ""                     # how the table's rear columns were read
+    fitted_terms: dict = field(default_factory=dict)  # the calibration's flags by parameter
+
+    def fitted_sentence(self) -> str:
+        """The fitted terms every answer here rests on, one line ('' when none)."""
+        from driftdoe.calibration.params import fitted_terms_sentence
+        from driftdoe.calibration.run import relative_to_repo
+
+        src = relative_to_repo(Path(self.calibration)) if self.calibration else ""
+        return fitted_terms_sentence(self.fitted_terms, src)
 
     def reading(self, cli: bool = True) -> str:
         """The sentence on the rear reading and on the names used (empty when unknown); it
@@ -113,8 +122,12 @@ class CheckResult:
         return {k: int(got.get(k, 0)) for k in VERDICT_ORDER}
 
     def to_dict(self) -> list[dict]:
-        """One object per van; `rear_sides` in each says how its rear columns were read."""
+        """One object per van; `rear_sides` in each says how its rear columns were read,
+        `fitted_terms` which of the calibration's flagged terms its answer rests on (the
+        calibration file says why each is flagged)."""
         extra = {"rear_sides": self.rear_sides} if self.rear_sides else {}
+        if self.fitted_terms:
+            extra["fitted_terms"] = list(self.fitted_terms)
         return [{**v.to_dict(), **extra} for v in self.vans]
 
     def to_df(self) -> pd.DataFrame:
@@ -150,6 +163,8 @@ class CheckResult:
         lines.append(", ".join(f"{k}: {n}" for k, n in self.counts().items()))
         if self.reading():
             lines.append(self.reading())
+        if self.fitted_sentence():
+            lines.append(self.fitted_sentence())
         return "\n".join(lines) + "\n"
 
     def expected_sentence(self) -> str:
@@ -224,6 +239,8 @@ class CheckResult:
             parts.append(_probability_note(self, measured))
             parts.append(table_html(self.shares_table(measured)))
         parts += [f"<p>Note: {html.escape(n)}</p>" for n in self.notes]
+        if self.fitted_sentence():
+            parts.append(f"<p>{html.escape(self.fitted_sentence())}</p>")
         fixes = table[fixable][["vehicle", "drift_time_s", "verdict", "p_good",
                                 "toe_change_lh_deg", "toe_change_rh_deg",
                                 "drift_time_after_fix_s", "p_good_after_fix"]]

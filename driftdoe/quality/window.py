@@ -190,6 +190,7 @@ class Study:
     physical_cal: object | None = None
     posterior: object | None = None  # calibration.posterior.Posterior: the road shares
     parameter_uncertainty: bool = True  # False: the fleet parameters held at the estimate
+    calibration: str = ""  # the PARAMS.toml `cal` came from (named where its flags are said)
     # progress (the CLI's line): on_run(1) after each plant run, on_step(phrase) as a step starts
     on_run: Callable[[int], object] | None = None
     on_step: Callable[[str], object] | None = None
@@ -388,7 +389,9 @@ def score_window(window: Window, study: Study, *, optimize: dict | None = None) 
             verdicts={c: float(study.bands.loc[c, "min_s"]) for c in CLASSES},
             drift_times_s=t, optimize=searched, road=_public(road),
             physical_ranking=physical,
-            notes=fixed_notes(window) + fleet_notes(window, study.cal.rear_sides))
+            notes=fixed_notes(window) + fleet_notes(window, study.cal.rear_sides),
+            fitted_terms=dict(study.cal.fitted),
+            calibration=str(study.calibration or ""))
 
 
 def physical_calibration(params):

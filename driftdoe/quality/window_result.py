@@ -321,6 +321,16 @@ class WindowStudy:
     # the ranking with the empirical rear axle coupling at its physical value (issue 17)
     physical_ranking: dict | None = None
     notes: list[str] = field(default_factory=list)  # for the reader (the CLI's stderr too)
+    fitted_terms: dict = field(default_factory=dict)  # the calibration's flags by parameter
+    calibration: str = ""                             # the PARAMS.toml the plant ran with
+
+    def fitted_sentence(self) -> str:
+        """The fitted terms every share and ranking here rests on, one line ('' when none)."""
+        from driftdoe.calibration.params import fitted_terms_sentence
+        from driftdoe.calibration.run import relative_to_repo
+
+        src = relative_to_repo(Path(self.calibration)) if self.calibration else ""
+        return fitted_terms_sentence(self.fitted_terms, src)
 
     @property
     def label(self) -> str:
@@ -343,7 +353,7 @@ class WindowStudy:
                "drift_time_s": self.drift_time_summary,
                "drift_left_share": self.drift_left_share, "sobol": self.sobol,
                "surrogate": self.surrogate, "verdicts": self.verdicts,
-               "notes": list(self.notes)}
+               "notes": list(self.notes), "fitted_terms": dict(self.fitted_terms)}
         if self.road is not None:
             r = self.road
             out.update(road_share=r["road_share"], road_share_interval=r["road_share_interval"],
@@ -448,6 +458,8 @@ class WindowStudy:
         if self.physical_ranking is not None:
             lines.append(self.physical_sentence())
         lines += [f"Note: {n}" for n in self.notes]
+        if self.fitted_sentence():
+            lines.append(self.fitted_sentence())
         text = "\n".join(lines) + "\n"
         if self.optimize is not None:
             text += "\n" + self.optimize.to_text()
@@ -488,6 +500,8 @@ class WindowStudy:
 
     def to_html(self) -> str:
         notes = "".join(f"<p>Note: {html.escape(n)}</p>" for n in self.notes)
+        if self.fitted_sentence():
+            notes += f"<p>{html.escape(self.fitted_sentence())}</p>"
         return self._body_html() + notes
 
     def _body_html(self) -> str:
