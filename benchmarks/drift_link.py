@@ -51,7 +51,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-FACTORS = ["F1", "F2", "F3", "F4", "F5"]
 GAMMAS = (1.5, 2.0, 3.0)
 PIVOTS = (4.0, 5.0, 6.0, 7.0, 9.0)
 NOISES = (("flat-topped seconds", "floor"), ("normal seconds", "floor"))
@@ -95,16 +94,11 @@ def main() -> None:
     from driftdoe.alignment import vehicle_parameters
     from driftdoe.calibration.fit import calibrate
     from driftdoe.calibration.fleet import Fleet
-    from driftdoe.calibration.probvalidate import verdict_index
-    from driftdoe.data import load_roadtest, side_differences
     from driftdoe.sim.session import PlantChoice
-    from loo_diagnosis import _linear_loo
+    from loo_diagnosis import _linear_loo, roadtest_arrays
 
     t_start = time.perf_counter()
-    road = load_roadtest()
-    t = road["drift_time_s"].to_numpy(float)
-    F = side_differences(road)[FACTORS].to_numpy(float)
-    y = verdict_index(t)
+    road, t, F, y = roadtest_arrays()
     vehicles = vehicle_parameters(road, "mirrored")
     n = len(t)
 

@@ -66,7 +66,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-FACTORS = ["F1", "F2", "F3", "F4", "F5"]
 DEFAULT_T = (5.0, 8.0, 10.0, 15.0, 20.0)
 PROFILE_T = (4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0, 25.0)
 STEP_S = 0.1  # the road model's communication step (road.ROADTEST_STEP_S); T on its grid
@@ -312,15 +311,10 @@ def main() -> None:
     ap.add_argument("--json", default=str(HERE / "drift_reading_results.json"))
     args = ap.parse_args()
     from driftdoe.alignment import vehicle_parameters
-    from driftdoe.calibration.probvalidate import verdict_index
-    from driftdoe.data import load_roadtest, side_differences
-    from loo_diagnosis import _linear_loo
+    from loo_diagnosis import _linear_loo, roadtest_arrays
 
     t_start = time.perf_counter()
-    road = load_roadtest()
-    t = road["drift_time_s"].to_numpy(float)
-    F = side_differences(road)[FACTORS].to_numpy(float)
-    y = verdict_index(t)
+    road, t, F, y = roadtest_arrays()
     vehicles = vehicle_parameters(road, "mirrored")
     n = len(t)
 

@@ -31,7 +31,10 @@ posterior functions):
    and to the linear regression on F1..F5 (its exact LOO).
 
 Choosing to estimate the offset was prompted by these 65 vans (driver_load.py's profile), which
-LOO does not account for. Writes benchmarks/load_offset_results.json (about 3 minutes).
+LOO does not account for. --true-loo adds, per mirrored model, the 65 calibrations without one
+van, each with its own re-linearised posterior, and the van scored from its fold (as
+`driftdoe validate` scores k-fold), against the same regression. Writes
+benchmarks/load_offset_results.json (1 minute; with --true-loo about 30).
 """
 
 from __future__ import annotations
@@ -49,7 +52,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-FACTORS = ["F1", "F2", "F3", "F4", "F5"]
 OFFSET = "cg_lateral_offset"
 CHECK_NATS = 2.5
 RELINEARISE_MAX = 3
@@ -79,30 +81,34 @@ def linearise_at(fleet, names, x, fixed):
     return Linearised(list(names), np.asarray(x, float), pull, D)
 
 
-def linearisation_gap(fleet, lin, p, fixed, t, draws: int = 6) -> float:
-    """The largest |log-likelihood of the plant - of the linearised pulls| at `draws` draws."""
+def linearisation_gap(fleet, lin, p, fixed, t, idx, draws: int = 6) -> float:
+    """The largest |log-likelihood of the plant - of the linearised pulls| of the vans `idx`
+    (lin covers every van of the fleet) at `draws` posterior draws."""
     from driftdoe.metrics.road import signed_pull
 
     pick = np.random.default_rng(1).choice(len(p.draws), size=draws, replace=False)
     gaps = []
     for d in p.draws[pick]:
-        exact = signed_pull(fleet.predict({**fixed, **dict(zip(lin.names, d[:-1]))}))
-        gaps.append(abs(p.model.log_prob(t, exact, d[-1]).sum()
-                        - p.model.log_prob(t, lin.pulls(d[:-1]), d[-1]).sum()))
+        exact = signed_pull(fleet.predict({**fixed, **dict(zip(lin.names, d[:-1]))}))[idx]
+        gaps.append(abs(p.model.log_prob(t[idx], exact, d[-1]).sum()
+                        - p.model.log_prob(t[idx], lin.take(idx).pulls(d[:-1]), d[-1]).sum()))
     return float(max(gaps))
 
 
-def posterior_of(cal, fleet, t):
-    """The posterior of a calibration, re-linearised at its mean until the check holds."""
+def posterior_of(cal, fleet, t, *, train=None, seed: int = 1, **sampler):
+    """The posterior of a calibration (on its training vans `train`, default all), re-
+    linearised at its mean until the check holds; the Linearised returned covers every van."""
     from driftdoe.calibration import posterior as post
 
+    idx = np.arange(len(t)) if train is None else np.asarray(train)
     model = post.noise_model(cal.x[-1])
     prior = post.calibration_prior(cal, model)
     names = list(cal.names[:-1])
     lin, steps = post.linearised(cal), []
     for i in range(RELINEARISE_MAX + 1):
-        p = post.sample(lin, model, t, prior, names=names + [post.scale_name(model)], seed=1)
-        gap = linearisation_gap(fleet, lin, p, cal.fixed, t)
+        p = post.sample(lin.take(idx), model, t[idx], prior,
+                        names=names + [post.scale_name(model)], seed=seed, **sampler)
+        gap = linearisation_gap(fleet, lin, p, cal.fixed, t, idx)
         steps.append({"linearised_at": dict(zip(names, lin.x0.tolist())),
                       "check_max_log_likelihood_difference": gap})
         if gap <= CHECK_NATS or i == RELINEARISE_MAX:
@@ -128,24 +134,46 @@ def scored(p, lin, prior, t, y) -> tuple[dict, dict]:
     return row, {"pooled": s["_pooled"], "elpd": p.elpd_loo()[1], "elpd_refit": each}
 
 
+def true_loo(fleet, t, y, estimated, fixed) -> dict:
+    """65 calibrations, each without one van, each with its own posterior (FOLD_STEPS),
+    re-linearised as above; the van's predictive from its fold, as `validate` does for k-fold."""
+    from driftdoe.calibration import posterior as post
+    from driftdoe.calibration.fit import calibrate
+    from driftdoe.calibration.predictive import predictive
+    from driftdoe.calibration.probvalidate import Pooled
+
+    t0 = time.perf_counter()
+    pooled, params, gaps = Pooled(len(t)), [], []
+    for i in range(len(t)):
+        tr, te = np.delete(np.arange(len(t)), i), np.array([i])
+        cal = calibrate(fleet, t, train_index=tr, estimated=estimated, fixed=fixed)
+        p, lin, _, steps = posterior_of(cal, fleet, t, train=tr, seed=1 + i, **post.FOLD_STEPS)
+        pooled.fill(te, predictive(p, lin.pull0[te], lin.dpull[te]), t[te])
+        params.append(p.mean.tolist())
+        gaps.append(steps[-1]["check_max_log_likelihood_difference"])
+    s = pooled.summary(y)
+    return {"seconds": time.perf_counter() - t0, "scores": s["scores"],
+            "coverage": s["coverage"], "pit_histogram": s["pit_histogram"],
+            "posterior_mean_over_folds": {"min": np.min(params, 0).tolist(),
+                                          "max": np.max(params, 0).tolist()},
+            "linearisation_check_max_over_folds": float(max(gaps)), "_pooled": pooled}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", default=str(HERE / "load_offset_results.json"))
+    ap.add_argument("--true-loo", action="store_true",
+                    help="also 65 refits per model, each van from its own fold (~30 min)")
     args = ap.parse_args()
     import drift_reading
     from driftdoe.alignment import vehicle_parameters
     from driftdoe.calibration.fit import DEFAULT_ESTIMATED, calibrate
     from driftdoe.calibration.fleet import Fleet
-    from driftdoe.calibration.probvalidate import verdict_index
-    from driftdoe.data import load_roadtest, side_differences
     from driftdoe.sim.session import PlantChoice
-    from loo_diagnosis import _linear_loo
+    from loo_diagnosis import _linear_loo, roadtest_arrays
 
     t_start = time.perf_counter()
-    road = load_roadtest()
-    t = road["drift_time_s"].to_numpy(float)
-    F = side_differences(road)[FACTORS].to_numpy(float)
-    y = verdict_index(t)
+    road, t, F, y = roadtest_arrays()
     lin_reg = _linear_loo(F, t, y)
     reg = {"pooled": lin_reg.pop("_pooled")}
     rows, per = [], {}
@@ -170,6 +198,17 @@ def main() -> None:
                 if len(per) > 1:
                     row["versus_product"] = drift_reading.compare(
                         per[name], next(iter(per.values())), y)
+                if args.true_loo:
+                    tl = true_loo(fleet, t, y, estimated, fixed)
+                    tl_per = {"pooled": tl.pop("_pooled")}
+                    tl["versus_linear_regression"] = drift_reading.compare(tl_per, reg, y)
+                    if "true_loo" in per:
+                        tl["versus_product"] = drift_reading.compare(tl_per, per["true_loo"], y)
+                    else:
+                        per["true_loo"] = tl_per
+                    row["true_loo"] = tl
+                    print(f"  true LOO: RPS {tl['scores']['rps']:.3f} in {tl['seconds']:.0f} s",
+                          flush=True)
             row["seconds"] = time.perf_counter() - t0
             rows.append(row)
             sc = row.get("pooled_psis_loo", {}).get("scores", {})

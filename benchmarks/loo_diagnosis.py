@@ -42,6 +42,17 @@ SCALE_PROBES = (0.8, 1.2, 1.4)
 LINK_POWERS = (0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 5.0)
 
 
+def roadtest_arrays():
+    """The road test as the probes use it: the table, the printed times, F1..F5 and the verdict
+    class of each van."""
+    from driftdoe.calibration.probvalidate import verdict_index
+    from driftdoe.data import load_roadtest, side_differences
+
+    road = load_roadtest()
+    t = road["drift_time_s"].to_numpy(float)
+    return road, t, side_differences(road)[FACTORS].to_numpy(float), verdict_index(t)
+
+
 def _pooled_summary(pred, t, y) -> dict:
     from driftdoe.calibration.probvalidate import Pooled
 
@@ -219,14 +230,9 @@ def main() -> None:
     from driftdoe.calibration import posterior as post
     from driftdoe.calibration.fit import calibrate
     from driftdoe.calibration.fleet import Fleet
-    from driftdoe.calibration.probvalidate import verdict_index
-    from driftdoe.data import load_roadtest, side_differences
     from driftdoe.sim.session import PlantChoice
 
-    road = load_roadtest()
-    t = road["drift_time_s"].to_numpy(float)
-    F = side_differences(road)[FACTORS].to_numpy(float)
-    y = verdict_index(t)
+    road, t, F, y = roadtest_arrays()
     with PlantChoice().session() as session:
         cal = calibrate(Fleet(session, vehicle_parameters(road, "mirrored")), t)
     p = post.calibration_posterior(cal, t)
