@@ -82,7 +82,7 @@ _FLAG_HEAD = re.compile(r"^(?P<name>\S+) = (?P<value>.+?) is outside its physica
 def fitted_terms_sentence(fitted: dict[str, str], source: str = "") -> str:
     """One line naming the calibration's flagged terms that an answer rests on, each with its
     value and physical range ('' when there are none): for check's and window's outputs, which
-    rest on them as the report's summary says. The file (`source`) says why each is flagged."""
+    rest on them as the report's summary says. The file `source` says why each is flagged."""
     if not fitted:
         return ""
     heads = []
