@@ -1,0 +1,130 @@
+"""The total front toe: what the road test says it does to the drift time, and what the plant
+does with it.
+
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/total_toe.py [--json OUT.json]
+
+The thesis' statistics (and the plant's validation) read the alignment as five side-to-side
+differences F1..F5 (LH - RH), the parameters a symmetric van pulls by. The ten wheel values also
+carry five sums, S1..S5 (LH + RH: the total front toe, the front cambers' sum, ...), which pull
+nothing on a symmetric van. This probe asks the 65 road-tested vans whether the sums matter,
+and the calibrated plant whether it knows:
+
+1. the road test alone: the linear regression of the printed time on F1..F5 against the one on
+   the ten wheel values (F1..F5 and S1..S5), its partial F test, and each coefficient with its t;
+2. the shipped plant (data/calibration/roadtest.toml, every value of the file, the road test's
+   driver, mirrored rear reading; the road model's expected time): its residuals against the
+   printed times regressed on S1..S5, and on S1 alone;
+3. the plant's own answer to the total front toe: each van's expected time with both front toes
+   raised by 0.05 deg (S1 + 0.1 deg), against the van as measured, in seconds per degree of S1;
+4. the same residual regression on S1 for the calibration with the CG's lateral offset
+   estimated too (benchmarks/load_offset.py), whose left-heavy van couples the toe forces'
+   kingpin moments to the total toe.
+
+Writes benchmarks/total_toe_results.json (about 20 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE))
+
+PAIRS = (("front_toe_lh", "front_toe_rh"), ("front_camber_lh", "front_camber_rh"),
+         ("front_caster_lh", "front_caster_rh"), ("rear_toe_lh", "rear_toe_rh"),
+         ("rear_camber_lh", "rear_camber_rh"))
+TOE_STEP_DEG = 0.05  # on each front wheel: S1 + 0.1 deg
+
+
+def _coefficients(fit) -> dict:
+    return {n: {"coef": float(fit.params[n]), "se": float(fit.bse[n]), "t": float(fit.tvalues[n])}
+            for n in fit.params.index}
+
+
+def regressions(road, t) -> dict:
+    """The road test alone: t on F1..F5, and on F1..F5 with S1..S5."""
+    import pandas as pd
+    import statsmodels.api as sm
+
+    F = pd.DataFrame({f"F{i + 1}": road[a] - road[b] for i, (a, b) in enumerate(PAIRS)})
+    S = pd.DataFrame({f"S{i + 1}": road[a] + road[b] for i, (a, b) in enumerate(PAIRS)})
+    five = sm.OLS(t, sm.add_constant(F)).fit()
+    ten = sm.OLS(t, sm.add_constant(pd.concat([F, S], axis=1))).fit()
+    f, p, df = ten.compare_f_test(five)
+    return {"F_only": {"r2": float(five.rsquared), "residual_sd_s": float(np.sqrt(five.scale))},
+            "F_and_S": {"r2": float(ten.rsquared), "residual_sd_s": float(np.sqrt(ten.scale)),
+                        "coefficients": _coefficients(ten)},
+            "partial_F_test_of_S": {"F": float(f), "p": float(p), "df": float(df)},
+            "S_spread_sd_deg": {c: float(S[c].std(ddof=1)) for c in S},
+            "S1_mean_deg": float(S["S1"].mean())}, S
+
+
+def residual_on_sums(e, S) -> dict:
+    import statsmodels.api as sm
+
+    all_s = sm.OLS(e, sm.add_constant(S)).fit()
+    s1 = sm.OLS(e, sm.add_constant(S["S1"])).fit()
+    return {"on_S1_to_S5": {"r2": float(all_s.rsquared), "coefficients": _coefficients(all_s)},
+            "on_S1": {"slope_s_per_deg": float(s1.params["S1"]), "se": float(s1.bse["S1"]),
+                      "t": float(s1.tvalues["S1"]), "r2": float(s1.rsquared),
+                      "residual_sd_after_s": float(np.sqrt(s1.scale))}}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", default=str(HERE / "total_toe_results.json"))
+    args = ap.parse_args()
+    from driftdoe.alignment import vehicle_parameters
+    from driftdoe.calibration import CALIBRATION_TOML, load_params
+    from driftdoe.calibration.fit import calibrate
+    from driftdoe.calibration.fleet import Fleet
+    from driftdoe.metrics.road import road_time, signed_pull
+    from driftdoe.sim.session import PlantChoice
+    from load_offset import offset_estimated
+    from loo_diagnosis import roadtest_arrays
+
+    t_start = time.perf_counter()
+    road, t, _, _ = roadtest_arrays()
+    out, S = regressions(road, t)
+    params = load_params(CALIBRATION_TOML)
+    a_n = float(params.road.get("value", 0.0))
+    raised = road.copy()
+    raised[["front_toe_lh", "front_toe_rh"]] += TOE_STEP_DEG
+    with PlantChoice().session() as session:
+        fleet = Fleet(session, vehicle_parameters(road, "mirrored"))
+        plant = road_time(signed_pull(fleet.predict(dict(params.values))), a_n)
+        up = Fleet(session, vehicle_parameters(raised, "mirrored"))
+        plant_up = road_time(signed_pull(up.predict(dict(params.values))), a_n)
+        cal = calibrate(fleet, t, estimated=offset_estimated(), fixed={})
+        offset_e = t - cal.fit.predicted()
+    per_deg = (plant_up - plant) / (2 * TOE_STEP_DEG)
+    out["shipped_plant"] = {"residual_sd_s": float(np.std(t - plant, ddof=1)),
+                            **residual_on_sums(t - plant, S),
+                            "own_s_per_deg_of_S1": {"median": float(np.median(per_deg)),
+                                                    "min": float(per_deg.min()),
+                                                    "max": float(per_deg.max())}}
+    out["offset_estimated"] = {"cg_lateral_offset_m": cal.values["cg_lateral_offset"],
+                               "residual_sd_s": float(cal.fit.s),
+                               **residual_on_sums(offset_e, S)}
+    out["seconds"] = time.perf_counter() - t_start
+    out["load_average_1_5_15_min"] = os.getloadavg()
+    Path(args.json).write_text(json.dumps(out, indent=2))
+    r, sp = out["F_and_S"]["coefficients"]["S1"], out["shipped_plant"]
+    print(f"road: S1 {r['coef']:+.2f} s/deg (t {r['t']:.1f}); partial F of S1..S5 "
+          f"{out['partial_F_test_of_S']['F']:.1f} (p {out['partial_F_test_of_S']['p']:.1e}); "
+          f"plant residual on S1 {sp['on_S1']['slope_s_per_deg']:+.2f} s/deg "
+          f"(t {sp['on_S1']['t']:.1f}, R-sq {sp['on_S1']['r2']:.2f}); the plant's own "
+          f"{sp['own_s_per_deg_of_S1']['median']:+.2f} s/deg; with the offset estimated "
+          f"{out['offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg")
+
+
+if __name__ == "__main__":
+    main()
