@@ -18,7 +18,9 @@ and the calibrated plant whether it knows:
    raised by 0.05 deg (S1 + 0.1 deg), against the van as measured, in seconds per degree of S1;
 4. the same residual regression on S1 for the calibration with the CG's lateral offset
    estimated too (benchmarks/load_offset.py), whose left-heavy van couples the toe forces'
-   kingpin moments to the total toe.
+   kingpin moments to the total toe;
+5. a centring that grows with the total toe: the calibration with `steering_centring_stiffness`
+   per van max(0, K0 + k (S1 - 0.13 deg)), K0 and k estimated in its place (ToeCentringFleet).
 
 Writes benchmarks/total_toe_results.json (about 20 s).
 """
@@ -42,6 +44,44 @@ PAIRS = (("front_toe_lh", "front_toe_rh"), ("front_camber_lh", "front_camber_rh"
          ("front_caster_lh", "front_caster_rh"), ("rear_toe_lh", "rear_toe_rh"),
          ("rear_camber_lh", "rear_camber_rh"))
 TOE_STEP_DEG = 0.05  # on each front wheel: S1 + 0.1 deg
+
+
+S1_REF_DEG = 0.13  # the fleet's mean total front toe
+
+
+def toe_centring_fleet(session, vehicles, s1):
+    """A Fleet whose runs take the centring of each van from the fleet parameters centring_K0
+    and centring_per_toe and its total toe s1 (the estimated centring replaced)."""
+    from driftdoe.calibration.fleet import Fleet
+
+    class ToeCentringFleet(Fleet):
+        def run(self, jobs):
+            out = []
+            for i, job in enumerate(jobs):
+                job = dict(job)
+                k0, k = job.pop("centring_K0", None), job.pop("centring_per_toe", None)
+                if k0 is not None:
+                    job["steering_centring_stiffness"] = max(
+                        0.0, k0 + k * (s1[i % len(s1)] - S1_REF_DEG))
+                out.append(job)
+            return self.session.road(out)
+
+    return ToeCentringFleet(session, vehicles)
+
+
+def toe_centring(session, vehicles, t, s1) -> dict:
+    from driftdoe.calibration.fit import DEFAULT_ESTIMATED, DEFAULT_STARTS, Estimated, calibrate
+
+    centring = "steering_centring_stiffness"
+    estimated = tuple(e for e in DEFAULT_ESTIMATED if e.name != centring) + (
+        Estimated("centring_K0", 0.0, 20.0, 0.8, "N.m/rad", "centring at S1 = 0.13 deg"),
+        Estimated("centring_per_toe", -50.0, 50.0, 0.0, "N.m/rad/deg",
+                  "centring per degree of total front toe"))
+    starts = tuple({("centring_K0" if k == centring else k): v for k, v in st.items()}
+                   for st in DEFAULT_STARTS)
+    cal = calibrate(toe_centring_fleet(session, vehicles, s1), t, estimated=estimated,
+                    starts=starts)
+    return cal
 
 
 def _coefficients(fit) -> dict:
@@ -105,6 +145,9 @@ def main() -> None:
         plant_up = road_time(signed_pull(up.predict(dict(params.values))), a_n)
         cal = calibrate(fleet, t, estimated=offset_estimated(), fixed={})
         offset_e = t - cal.fit.predicted()
+        centred = toe_centring(session, vehicle_parameters(road, "mirrored"), t,
+                               S["S1"].to_numpy())
+        centred_e = t - centred.fit.predicted()
     per_deg = (plant_up - plant) / (2 * TOE_STEP_DEG)
     out["shipped_plant"] = {"residual_sd_s": float(np.std(t - plant, ddof=1)),
                             **residual_on_sums(t - plant, S),
@@ -114,6 +157,8 @@ def main() -> None:
     out["offset_estimated"] = {"cg_lateral_offset_m": cal.values["cg_lateral_offset"],
                                "residual_sd_s": float(cal.fit.s),
                                **residual_on_sums(offset_e, S)}
+    out["toe_centring"] = {"parameters": centred.values, "residual_sd_s": float(centred.fit.s),
+                           **residual_on_sums(centred_e, S)}
     out["seconds"] = time.perf_counter() - t_start
     out["load_average_1_5_15_min"] = os.getloadavg()
     Path(args.json).write_text(json.dumps(out, indent=2))
@@ -123,7 +168,10 @@ def main() -> None:
           f"plant residual on S1 {sp['on_S1']['slope_s_per_deg']:+.2f} s/deg "
           f"(t {sp['on_S1']['t']:.1f}, R-sq {sp['on_S1']['r2']:.2f}); the plant's own "
           f"{sp['own_s_per_deg_of_S1']['median']:+.2f} s/deg; with the offset estimated "
-          f"{out['offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg")
+          f"{out['offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg; a toe centring "
+          f"k {centred.values['centring_per_toe']:+.2f} N.m/rad/deg, residual sd "
+          f"{centred.fit.s:.3f} s, {out['toe_centring']['on_S1']['slope_s_per_deg']:+.2f} s/deg "
+          "left")
 
 
 if __name__ == "__main__":
