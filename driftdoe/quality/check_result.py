@@ -96,8 +96,8 @@ class CheckResult:
         from driftdoe.calibration.params import fitted_terms_sentence
         from driftdoe.calibration.run import relative_to_repo
 
-        return fitted_terms_sentence(self.fitted_terms, relative_to_repo(Path(self.calibration))
-                                     if self.calibration else "")
+        src = relative_to_repo(Path(self.calibration)) if self.calibration else ""
+        return fitted_terms_sentence(self.fitted_terms, src)
 
     def reading(self, cli: bool = True) -> str:
         """The sentence on the rear reading and on the names used (empty when unknown); it

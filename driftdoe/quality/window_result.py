@@ -329,8 +329,8 @@ class WindowStudy:
         from driftdoe.calibration.params import fitted_terms_sentence
         from driftdoe.calibration.run import relative_to_repo
 
-        return fitted_terms_sentence(self.fitted_terms, relative_to_repo(Path(self.calibration))
-                                     if self.calibration else "")
+        src = relative_to_repo(Path(self.calibration)) if self.calibration else ""
+        return fitted_terms_sentence(self.fitted_terms, src)
 
     @property
     def label(self) -> str:
