@@ -278,6 +278,12 @@ def test_validate_split_text_is_the_same_validation(split_validation, capsys):
     text = capsys.readouterr().out
     assert f"test R-sq: {out['test_r2']:.3f}" in text
     assert "Per vehicle (held out):" in text and "linear regression" in text
+    # the fitted terms the held-out skill rests on: each fold's own flags, counted
+    flagged = validation.calibrations[0].flags()
+    assert out["fitted_terms"] == {k: {"folds": 1, "of": 1} for k in flagged} != {}
+    assert "road_crown" in flagged  # the test road has no crown (thesis section 3.1)
+    assert text.splitlines()[-1] == validation.fitted_sentence()
+    assert "road_crown 1 of 1" in validation.fitted_sentence()
 
 
 @pytest.mark.parametrize("args, word", [
@@ -367,6 +373,16 @@ def test_simulate_with_params_equals_the_values_in_the_design(cli, tmp_path):
     assert np.array_equal(ra["y_end_m"], rb["y_end_m"])
     manifest = json.loads((tmp_path / "a.manifest.json").read_text())
     assert manifest["inputs"]["params"] == str(CALIBRATION_TOML)
+    # the runs carry the calibration's values, and so rest on its flagged terms: said
+    from driftdoe.calibration.params import flags
+
+    said = [ln for ln in a.stdout.splitlines() if ln.startswith("fitted_terms: ")]
+    assert len(said) == 1 and said[0].startswith("fitted_terms: These runs rest on "
+                                                 f"{len(flags(params))} fitted terms"), a.stdout
+    assert "fitted_terms" not in b.stdout  # no calibration, nothing fitted
+    js = cli("simulate", str(tmp_path / "plain.csv"), "--out", str(tmp_path / "a.parquet"),
+             "--params", str(CALIBRATION_TOML), "--workers", "1", "--format", "json")
+    assert json.loads(js.stdout)["fitted_terms"] == flags(params)
 
 
 def test_pipeline_params_key_is_checked_before_anything_is_written(cli, tmp_path):

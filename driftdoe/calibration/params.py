@@ -79,7 +79,8 @@ _FLAG_HEAD = re.compile(r"^(?P<name>\S+) = (?P<value>.+?) is outside its physica
                         r"(?P<range>\[[^\]]*\])")
 
 
-def fitted_terms_sentence(fitted: dict[str, str], source: str = "") -> str:
+def fitted_terms_sentence(fitted: dict[str, str], source: str = "",
+                          what: str = "These answers") -> str:
     """One line naming the calibration's flagged terms that an answer rests on, each with its
     value and physical range ('' when there are none): for check's and window's outputs, which
     rest on them as the report's summary says. The file `source` says why each is flagged."""
@@ -92,7 +93,7 @@ def fitted_terms_sentence(fitted: dict[str, str], source: str = "") -> str:
                      else flag.split(":", 1)[0])
     n = len(fitted)
     where = f"; {source} says why" if source else ""
-    return (f"These answers rest on {n} fitted term{'s' if n > 1 else ''} outside "
+    return (f"{what} rest on {n} fitted term{'s' if n > 1 else ''} outside "
             f"{'their' if n > 1 else 'its'} physical range{where}: " + "; ".join(heads) + ".")
 
 

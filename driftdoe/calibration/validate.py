@@ -241,6 +241,8 @@ class Validation:
                "vehicles": self.per_vehicle().to_dict(orient="records")}
         if self.calibrations:
             out["params"] = self.parameter_summary().to_dict(orient="index")
+            out["fitted_terms"] = {k: {"folds": v, "of": len(self.calibrations)}
+                                   for k, v in self.fitted_terms().items()}
         if self.pooled:
             self._add_probabilistic(out)
         return out
@@ -264,6 +266,26 @@ class Validation:
         probs = self.pooled[PLANT].probabilities
         for rec, p in zip(out["vehicles"], probs):
             rec["probabilities"] = {c: float(x) for c, x in zip(CLASSES, p)}
+
+    def fitted_terms(self) -> dict[str, int]:
+        """Per flagged parameter (outside its physical range or at a search bound, as
+        `calibrate` flags it), the number of folds whose calibration flags it: the held-out
+        skill is that of a plant resting on them."""
+        counts: dict[str, int] = {}
+        for c in self.calibrations:
+            for name in c.flags():
+                counts[name] = counts.get(name, 0) + 1
+        return counts
+
+    def fitted_sentence(self) -> str:
+        """The fitted terms, one line ('' when no fold flags one)."""
+        counts = self.fitted_terms()
+        if not counts:
+            return ""
+        n = len(self.calibrations)
+        return ("The held-out skill rests on fitted terms (outside their physical range or at "
+                "a search bound; folds flagging each): "
+                + ", ".join(f"{k} {v} of {n}" for k, v in counts.items()) + ".")
 
     def parameter_summary(self) -> pd.DataFrame:
         """Per parameter: mean estimate over the folds, its sd over the folds, and the mean of
@@ -441,6 +463,8 @@ def _to_text(self: Validation) -> str:
         for n, row in self.parameter_summary().iterrows():
             lines.append(f"  {n}: {row['mean']:.4g}   {row['sd_over_folds']:.2g}   "
                          f"{row['sd_jacobian']:.2g}")
+        if self.fitted_sentence():
+            lines.append(self.fitted_sentence())
     return "\n".join(lines) + "\n"
 
 
@@ -476,6 +500,8 @@ def _to_html(self: Validation) -> str:
         summary.columns = ["mean over folds", "sd over folds", "Jacobian sd (mean)"]
         parts += ["<h4>Estimates over the folds</h4>",
                   table_html(summary.rename_axis("parameter"), index=True)]
+        if self.fitted_sentence():
+            parts.append(f"<p>{html.escape(self.fitted_sentence())}</p>")
     parts.append(details(f"Per vehicle, held out ({len(per)} vehicles): prediction, 90 % "
                          "interval, fold, verdicts, probabilities", table_html(per)))
     return "".join(parts)

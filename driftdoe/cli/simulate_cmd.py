@@ -64,12 +64,21 @@ def simulate(design: str, out: str, workers: int | None, executor: str, fmt: str
     launcher = (start_launcher(workers if workers is not None else os.cpu_count() or 1)
                 if executor == "local" else None)
     try:
-        summary = _simulate(design, out, workers=workers, executor=executor, fmt=fmt,
-                            launcher=launcher, **options)
+        summary, params = _simulate(design, out, workers=workers, executor=executor, fmt=fmt,
+                                    launcher=launcher, **options)
     finally:
         if launcher is not None:
             launcher.close()
-    emit(summary.to_dict(), fmt)
+    result = summary.to_dict()
+    if params is not None:  # runs on a calibration's values rest on its flagged terms
+        from driftdoe.calibration.params import fitted_terms_sentence, flags
+        from driftdoe.calibration.run import relative_to_repo
+
+        if fitted := flags(params):  # JSON: name -> the file's flag; text: one line
+            src = relative_to_repo(Path(params.source)) if params.source else ""
+            result["fitted_terms"] = (fitted if fmt == "json" else
+                                      fitted_terms_sentence(fitted, src, "These runs"))
+    emit(result, fmt)
 
 
 def _simulate(design: str, out: str, *, workers: int | None, executor: str,
@@ -101,4 +110,4 @@ def _simulate(design: str, out: str, *, workers: int | None, executor: str,
     progress = fmt != "json" and sys.stdout.isatty() and sys.stderr.isatty()
     return run_batch(design, out, settings, mapping=mapping, executor=executor,
                      workers=workers, scheduler=scheduler, progress=progress, params=params,
-                     launcher=launcher)
+                     launcher=launcher), params
