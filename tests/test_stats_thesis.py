@@ -63,3 +63,38 @@ def test_cli_thesis_json(cli):
     assert out.returncode == 0, out.stderr
     d = json.loads(out.stdout)
     assert "stepwise 3.13 procedure, selection redone in each fold" in d["loo_r_sq"]
+
+
+def test_beyond_the_thesis_the_sums_of_the_wheel_values_are_tested(res):
+    """F1..F5 are the differences LH - RH; the ten wheel values also carry the sums LH + RH.
+    Their partial F test against F1..F5 alone is the extra sum of squares, recomputed here from
+    an independent least-squares fit."""
+    import numpy as np
+    from scipy import stats as sps
+
+    from driftdoe.data import load_roadtest, side_differences, side_sums
+
+    s = res.sums
+    road = load_roadtest()
+    y = road["drift_time_s"].to_numpy(float)
+    F, S = side_differences(road).to_numpy(), side_sums(road).to_numpy()
+    sse = {}
+    for name, X in (("five", F), ("ten", np.column_stack([F, S]))):
+        X1 = np.column_stack([np.ones(len(y)), X])
+        r = y - X1 @ np.linalg.lstsq(X1, y, rcond=None)[0]
+        sse[name] = float(r @ r)
+    f = ((sse["five"] - sse["ten"]) / 5) / (sse["ten"] / (65 - 11))
+    assert s["df"] == [5, 54] and s["partial_f"] == pytest.approx(f, rel=1e-9)
+    assert s["p"] == pytest.approx(sps.f.sf(f, 5, 54), rel=1e-9) and s["p"] < 1e-6
+    terms = {r["term"]: r for r in s["terms"]}
+    assert list(terms) == ["F1", "F2", "F3", "F4", "F5", "S1", "S2", "S3", "S4", "S5"]
+    assert terms["S1"]["what"] == "total front toe" and terms["S1"]["t"] > 5  # toe-in steadies
+    assert s["r_sq"] > s["r_sq_differences"] and s["r_sq_pred"] < s["r_sq"]
+    assert res.loo["main effects F1..F5 and the sums S1..S5 (beyond the thesis), road test"] \
+        == s["r_sq_pred"]
+    assert any(f.startswith("Beyond the thesis: the differences F1..F5 are not all")
+               for f in res.findings)
+    assert "Beyond the thesis: main effects of F1..F5 and of the sums" in res.to_text()
+    assert "total front toe" in res.to_html()
+    assert json.loads(json.dumps(res.to_dict()))["sums"]["terms"][5]["term"] == "S1"
+

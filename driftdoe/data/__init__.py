@@ -30,7 +30,7 @@ VERDICTS_TOML = DATA_DIR / "thesis" / "verdicts.toml"
 HARDPOINTS_CSV = DATA_DIR / "thesis" / "hardpoints.csv"
 
 __all__ = ["load_roadtest", "load_tolerances", "load_verdicts", "load_hardpoints",
-           "load_published", "side_differences", "verdict", "DATA_DIR"]
+           "load_published", "side_differences", "side_sums", "verdict", "DATA_DIR"]
 
 
 def load_roadtest(path: str | Path | None = None) -> pd.DataFrame:
@@ -144,9 +144,21 @@ def side_differences(df: pd.DataFrame) -> pd.DataFrame:
     """The thesis' factors F1..F5 = LH - RH of front toe, front camber, front caster, rear toe
     and rear camber (degrees), same index as `df`. Rounded to 1e-10 so that differences of
     printed two-decimal values come out as the printed difference (0.17 - 0.15 = 0.02)."""
-    missing = [c for pair in FACTORS.values() for c in pair if c not in df.columns]
-    if missing:
-        raise InputError(f"side_differences: missing column {missing[0]}; expected the road-test "
-                         "columns of driftdoe.data.schema.ROADTEST_COLUMNS")
+    _check_pairs(df, "side_differences")
     return pd.DataFrame({f: (df[lh] - df[rh]).round(10) for f, (lh, rh) in FACTORS.items()},
                         index=df.index)
+
+
+def side_sums(df: pd.DataFrame) -> pd.DataFrame:
+    """S1..S5 = LH + RH of the same pairs as side_differences (S1 the total front toe), which
+    a symmetric van does not pull by; same index and rounding as side_differences."""
+    _check_pairs(df, "side_sums")
+    return pd.DataFrame({f"S{f[1:]}": (df[lh] + df[rh]).round(10)
+                         for f, (lh, rh) in FACTORS.items()}, index=df.index)
+
+
+def _check_pairs(df: pd.DataFrame, who: str) -> None:
+    missing = [c for pair in FACTORS.values() for c in pair if c not in df.columns]
+    if missing:
+        raise InputError(f"{who}: missing column {missing[0]}; expected the road-test "
+                         "columns of driftdoe.data.schema.ROADTEST_COLUMNS")

@@ -64,6 +64,8 @@ class ThesisResult:
     subset: dict = field(default_factory=dict)
     findings: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    # beyond the thesis: F1..F5 with the sums S1..S5 (`sums_analysis`)
+    sums: dict = field(default_factory=dict)
 
     # ---- side-by-side tables -------------------------------------------------------------
     def table_3_11(self) -> pd.DataFrame:
@@ -171,6 +173,20 @@ class ThesisResult:
             rows.append([c.what, *cells, "yes" if c.ok else "NO"])
         return rows
 
+    def sums_table(self) -> pd.DataFrame:
+        """Beyond the thesis: the main-effects fit of F1..F5 and the sums S1..S5."""
+        return pd.DataFrame([{"term": r["term"], "what": r["what"], "coef": r["coef"],
+                              "se": r["se"], "t": r["t"], "p": r["p"]}
+                             for r in self.sums.get("terms", [])])
+
+    def sums_sentence(self) -> str:
+        s = self.sums
+        if not s:
+            return ""
+        return (f"F1..F5 alone: R-sq {s['r_sq_differences']:.1%}; with the sums: R-sq "
+                f"{s['r_sq']:.1%}, LOO R-sq {s['r_sq_pred']:.1%}; partial F of the sums "
+                f"{s['partial_f']:.2f} on {s['df'][0]} and {s['df'][1]} DF, P {s['p']:.2g}")
+
     def loo_rows(self) -> list[list[str]]:
         return [[k, R.pct(v)] for k, v in self.loo.items()]
 
@@ -180,6 +196,9 @@ class ThesisResult:
         for title, df in self._sections():
             header, rows = self._cells(df)
             out += [title, R.text_table(header, rows), ""]
+        if self.sums:
+            header, rows = self._cells(self.sums_table())
+            out += [SUMS_TITLE, R.text_table(header, rows), self.sums_sentence(), ""]
         out += ["Leave-one-out cross-validated R-sq (road test)",
                 R.text_table(["model", "LOO R-sq"], self.loo_rows()), ""]
         out += ["Published tables: internal checks (do they hang together at n = 24?)",
@@ -197,6 +216,11 @@ class ThesisResult:
             header, rows = self._cells(df)
             parts.append(R.html_table([_HTML_HEADERS.get(h, h) for h in header], rows,
                                       caption=title))
+        if self.sums:
+            header, rows = self._cells(self.sums_table())
+            parts.append(R.html_table([_HTML_HEADERS.get(h, h) for h in header], rows,
+                                      caption=SUMS_TITLE)
+                         + R.html_paragraph(self.sums_sentence() + "."))
         parts.append(R.html_table(["model", "LOO R-sq"], self.loo_rows(),
                                   caption="Leave-one-out cross-validated R-sq"))
         n_ok = sum(c.ok for c in self.checks)
@@ -229,7 +253,7 @@ class ThesisResult:
                 "published_checks": [{"what": c.what, "published": float(c.published),
                                       "implied": float(c.implied), "ok": bool(c.ok)}
                                      for c in self.checks],
-                "subset": self.subset, "findings": list(self.findings),
+                "subset": self.subset, "sums": self.sums, "findings": list(self.findings),
                 "notes": list(self.notes)}
 
 
@@ -316,6 +340,35 @@ def subset_check(y: np.ndarray, pub: dict[str, pd.DataFrame]) -> dict:
     return out
 
 
+SUMS_TITLE = ("Beyond the thesis: main effects of F1..F5 and of the sums S1..S5 = LH + RH "
+              "(road test)")
+SUM_LABELS = {"S1": "total front toe", "S2": "front cambers' sum", "S3": "front casters' sum",
+              "S4": "total rear toe", "S5": "rear cambers' sum"}
+
+
+def sums_analysis(df: pd.DataFrame, data: pd.DataFrame, source: str) -> dict:
+    """The thesis reads the ten wheel values as five differences F1..F5 = LH - RH, what pulls a
+    symmetric van; the other five combinations are the sums S1..S5 = LH + RH. The main-effects
+    regression on both (uncoded degrees), its LOO R-sq, and the partial F test of the sums
+    against F1..F5 alone (the extra sum of squares of the five sums)."""
+    from driftdoe.data import side_sums
+
+    both = pd.concat([data, side_sums(df)], axis=1)
+    sums = list(SUM_LABELS)
+    five = regress_model(build_model(both, RESPONSE, FACTORS, interactions=1,
+                                     coding="uncoded", center_points=False, source=source))
+    ten = regress_model(build_model(both, RESPONSE, FACTORS + sums, interactions=1,
+                                    coding="uncoded", center_points=False, source=source))
+    sse5, sse10 = five.s ** 2 * five.df_error, ten.s ** 2 * ten.df_error
+    df1, df2 = five.df_error - ten.df_error, ten.df_error
+    f = ((sse5 - sse10) / df1) / (sse10 / df2)
+    labels = {**LABELS, **SUM_LABELS}
+    return {"r_sq_differences": five.r_sq, "r_sq": ten.r_sq, "r_sq_pred": ten.r_sq_pred,
+            "partial_f": f, "df": [df1, df2], "p": float(sps.f.sf(f, df1, df2)),
+            "terms": [{"term": r.term, "what": labels[r.term], "coef": r.coef, "se": r.se,
+                       "t": r.t, "p": r.p} for r in ten.rows]}
+
+
 def thesis_analysis(path: str | Path | None = None, *, selection_loo: bool = True
                     ) -> ThesisResult:
     """Tables 3.11-3.14 on the road test, each next to the published table, with LOO R-sq."""
@@ -357,11 +410,14 @@ def thesis_analysis(path: str | Path | None = None, *, selection_loo: bool = Tru
         loo["backward 3.14 procedure, selection redone in each fold"] = \
             loo_r_sq_selection(mains, **bw_opts)
 
+    sums = sums_analysis(df, data, src)
+    loo["main effects F1..F5 and the sums S1..S5 (beyond the thesis), road test"] = \
+        sums["r_sq_pred"]
     checks = published_checks(pub)
     subset = subset_check(data[RESPONSE].to_numpy(), pub)
     res = ThesisResult(n=full.n, regression=reg, regression_coded=reg_coded, anova=aov,
                        stepwise=sw, backward=bw, loo=loo, published=pub, checks=checks,
-                       subset=subset, notes=list(full.notes))
+                       subset=subset, notes=list(full.notes), sums=sums)
     res.findings = _findings(res, free, pub)
     return res
 
@@ -401,6 +457,7 @@ def _findings(res: ThesisResult, free: StepwiseResult, pub) -> list[str]:
         + " > ".join(LABELS[t] for t in res.ranking_road()) + ".",
         f"Free stepwise (alpha 0.1, nothing forced) on the road test selects "
         f"{', '.join(free.final_terms)}.",
+        _sums_finding(res.sums),
         "The front-axle values of vehicles 28-54 (Table 3.2) are a reconstruction from a "
         "scrambled text extraction (data/roadtest); road-test results that hinge on them "
         "carry that uncertainty.",
@@ -411,6 +468,26 @@ def _findings(res: ThesisResult, free: StepwiseResult, pub) -> list[str]:
         "interaction rows do not depend on the coding; the Linear Adj SS does.",
     ]
     return [f for f in out if f]
+
+
+def _sums_finding(sums: dict) -> str:
+    """Beyond the thesis: whether the ten wheel values carry more than F1..F5."""
+    if not sums:
+        return ""
+    sig = [r for r in sums["terms"] if r["term"] in SUM_LABELS and r["p"] < ALPHA]
+    if not sig:
+        return (f"Beyond the thesis: the sums S1..S5 = LH + RH add nothing to F1..F5 (partial F "
+                f"{sums['partial_f']:.2f}, P {sums['p']:.2g}).")
+    top = max(sig, key=lambda r: abs(r["t"]))
+    return (f"Beyond the thesis: the differences F1..F5 are not all that matters. With the "
+            f"sums S1..S5 = LH + RH beside them R-sq rises from {sums['r_sq_differences']:.1%} "
+            f"to {sums['r_sq']:.1%} (LOO {sums['r_sq_pred']:.1%}; partial F "
+            f"{sums['partial_f']:.1f}, P {sums['p']:.1g}); the strongest is the {top['what']}, "
+            f"{top['coef']:+.2f} s per degree (T {top['t']:.1f}); significant at alpha 0.1: "
+            + ", ".join(f"{r['term']} ({r['what']}, {r['coef']:+.2f})" for r in sig)
+            + ". A symmetric van does not pull by a sum, and the calibrated plant hardly "
+              "answers the total front toe (benchmarks/total_toe.py; README, 'The total front "
+              "toe').")
 
 
 def _keep_order(bw: StepwiseResult) -> list[str]:
