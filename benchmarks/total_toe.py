@@ -20,7 +20,10 @@ and the calibrated plant whether it knows:
    estimated too (benchmarks/load_offset.py), whose left-heavy van couples the toe forces'
    kingpin moments to the total toe;
 5. a centring that grows with the total toe: the calibration with `steering_centring_stiffness`
-   per van max(0, K0 + k (S1 - 0.13 deg)), K0 and k estimated in its place (ToeCentringFleet).
+   per van max(0, K0 + k (S1 - 0.13 deg)), K0 and k estimated in its place (ToeCentringFleet);
+6. a load asymmetry on the front axle alone (the toe forces are the front wheels'): the
+   calibration with `front_axle_lateral_offset` (plant 1.2.0) estimated beside the five, the
+   driver's offset set as the product sets it.
 
 Writes benchmarks/total_toe_results.json (about 20 s).
 """
@@ -67,6 +70,15 @@ def toe_centring_fleet(session, vehicles, s1):
             return self.session.road(out)
 
     return ToeCentringFleet(session, vehicles)
+
+
+def front_offset_estimated():
+    from driftdoe.calibration.fit import DEFAULT_ESTIMATED, Estimated
+
+    return DEFAULT_ESTIMATED + (Estimated(
+        "front_axle_lateral_offset", -0.3, 0.3, 0.0, "m",
+        "the front axle's load centre left of the centreline beyond the driver's offset",
+        physical=(0.0, 0.05), source="a powertrain, battery and pedal box on the left"),)
 
 
 def toe_centring(session, vehicles, t, s1) -> dict:
@@ -148,6 +160,8 @@ def main() -> None:
         centred = toe_centring(session, vehicle_parameters(road, "mirrored"), t,
                                S["S1"].to_numpy())
         centred_e = t - centred.fit.predicted()
+        front = calibrate(fleet, t, estimated=front_offset_estimated())
+        front_e = t - front.fit.predicted()
     per_deg = (plant_up - plant) / (2 * TOE_STEP_DEG)
     out["shipped_plant"] = {"residual_sd_s": float(np.std(t - plant, ddof=1)),
                             **residual_on_sums(t - plant, S),
@@ -159,6 +173,10 @@ def main() -> None:
                                **residual_on_sums(offset_e, S)}
     out["toe_centring"] = {"parameters": centred.values, "residual_sd_s": float(centred.fit.s),
                            **residual_on_sums(centred_e, S)}
+    out["front_axle_offset_estimated"] = {
+        "front_axle_lateral_offset_m": front.values["front_axle_lateral_offset"],
+        "parameters": front.values, "residual_sd_s": float(front.fit.s),
+        **residual_on_sums(front_e, S)}
     out["seconds"] = time.perf_counter() - t_start
     out["load_average_1_5_15_min"] = os.getloadavg()
     Path(args.json).write_text(json.dumps(out, indent=2))
@@ -171,7 +189,9 @@ def main() -> None:
           f"{out['offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg; a toe centring "
           f"k {centred.values['centring_per_toe']:+.2f} N.m/rad/deg, residual sd "
           f"{centred.fit.s:.3f} s, {out['toe_centring']['on_S1']['slope_s_per_deg']:+.2f} s/deg "
-          "left")
+          f"left; a front-axle offset {front.values['front_axle_lateral_offset']:.3f} m, "
+          f"residual sd {front.fit.s:.3f} s, "
+          f"{out['front_axle_offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg left")
 
 
 if __name__ == "__main__":

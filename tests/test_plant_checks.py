@@ -52,8 +52,9 @@ def mirrored(params: dict, inputs: dict) -> tuple[dict, dict]:
         for a, b in WHEELS:
             p[f"{kind}_{a}"] = -params[f"{kind}_{b}"]
             p[f"{kind}_{b}"] = -params[f"{kind}_{a}"]
-    if "cg_lateral_offset" in params:
-        p["cg_lateral_offset"] = -params["cg_lateral_offset"]
+    for offset in ("cg_lateral_offset", "front_axle_lateral_offset"):
+        if offset in params:
+            p[offset] = -params[offset]
     return p, {k: -v for k, v in inputs.items()}
 
 
@@ -64,13 +65,15 @@ angle = st.floats(-0.5, 0.5, allow_nan=False)
 @given(toe=st.tuples(angle, angle, angle, angle), camber=st.tuples(angle, angle, angle, angle),
        caster=st.tuples(st.floats(1.0, 2.2), st.floats(1.0, 2.2)),
        res=st.tuples(*[st.floats(-50, 50)] * 4), tres=st.tuples(*[st.floats(-5, 5)] * 4),
-       crown=st.floats(-0.5, 0.5), wind=st.floats(-100, 100), cg=st.floats(-0.05, 0.05))
+       crown=st.floats(-0.5, 0.5), wind=st.floats(-100, 100), cg=st.floats(-0.05, 0.05),
+       front_cg=st.floats(-0.05, 0.05))
 def test_mirror_left_right_negates_the_drift(bench, toe, camber, caster, res, tres, crown, wind,
-                                             cg):
+                                             cg, front_cg):
     p = {"toe_fl": 0.11 + toe[0], "toe_fr": 0.11 + toe[1], "toe_rl": 0.15 + toe[2],
          "toe_rr": 0.15 + toe[3], "camber_fl": -0.61 + camber[0], "camber_fr": -0.61 + camber[1],
          "camber_rl": -1.0 + camber[2], "camber_rr": -1.0 + camber[3],
-         "caster_fl": caster[0], "caster_fr": caster[1], "cg_lateral_offset": cg}
+         "caster_fl": caster[0], "caster_fr": caster[1], "cg_lateral_offset": cg,
+         "front_axle_lateral_offset": front_cg}
     for i, w in enumerate(("fl", "fr", "rl", "rr")):
         p[f"residual_force_{w}"] = res[i]
         p[f"residual_torque_{w}"] = tres[i]

@@ -106,7 +106,11 @@ int dv_initialize(dv_model *m)
     c->tf = P(track_front);
     c->tr = P(track_rear);
     double wx[4] = {c->a, c->a, -c->b, -c->b};
-    const double e = P(cg_lateral_offset);  /* CG left of the centreline */
+    /* the axles' load centres left of the centreline: the rear's at e, the front's at e + ef;
+     * the CG at their load-weighted mean, e + ef b / L */
+    const double ef = P(front_axle_lateral_offset);
+    const double e_front = P(cg_lateral_offset) + ef, e_rear = P(cg_lateral_offset);
+    const double e = e_rear + ef * c->b / c->L;  /* CG left of the centreline */
     double wy[4] = {0.5 * c->tf - e, -0.5 * c->tf - e, 0.5 * c->tr - e, -0.5 * c->tr - e};
     double axle_steer = P(rear_axle_steer_coupling) * 0.5 * (P(camber_rl) - P(camber_rr)) * DEG;
     double heading[4] = {-P(toe_fl) * DEG, P(toe_fr) * DEG,
@@ -117,8 +121,8 @@ int dv_initialize(dv_model *m)
     /* static loads: each axle's share split by the CG's lateral position (moments about the
      * axle's centre line: left - right = 2 e / track of the axle load) */
     double Wf = W * c->b / c->L, Wr = W * c->a / c->L;
-    double Fzs[4] = {Wf * (0.5 + e / c->tf), Wf * (0.5 - e / c->tf),
-                     Wr * (0.5 + e / c->tr), Wr * (0.5 - e / c->tr)};
+    double Fzs[4] = {Wf * (0.5 + e_front / c->tf), Wf * (0.5 - e_front / c->tf),
+                     Wr * (0.5 + e_rear / c->tr), Wr * (0.5 - e_rear / c->tr)};
     for (int i = 0; i < 4; i++) {
         c->wx[i] = wx[i];
         c->wy[i] = wy[i];
