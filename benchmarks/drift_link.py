@@ -43,7 +43,6 @@ import os
 import sys
 import time
 from pathlib import Path
-from unittest import mock
 
 import numpy as np
 
@@ -62,8 +61,8 @@ def link(gamma: float | None, pivot_s: float):
     if gamma is None:
         yield
         return
-    from driftdoe.calibration import fit
-    from driftdoe.metrics import road, roadnoise
+    from drift_reading import road_time_as
+    from driftdoe.metrics import road
     from driftdoe.metrics.drift import DEFAULT_LANE_WIDTH_M
 
     plant_time, plant_jacobian = road.road_time, road.road_time_jacobian
@@ -76,11 +75,7 @@ def link(gamma: float | None, pivot_s: float):
         return (gamma * rt(pull, a_noise, lane_width_m) / m)[:, None] * plant_jacobian(
             pull, dpull, a_noise, lane_width_m)
 
-    with mock.patch.object(fit, "road_time", rt), \
-            mock.patch.object(fit, "road_time_jacobian", rj), \
-            mock.patch.object(roadnoise, "road_time", rt), \
-            mock.patch.object(road, "road_time", rt), \
-            mock.patch.object(road, "road_time_jacobian", rj):
+    with road_time_as(rt, rj):
         yield
 
 

@@ -93,8 +93,6 @@ def reading(T: float | None):
     if T is None:
         yield
         return
-    from driftdoe.calibration import fit
-    from driftdoe.metrics import road, roadnoise
     from driftdoe.metrics.drift import DEFAULT_LANE_WIDTH_M
 
     def rt(pull, a_noise, lane_width_m=DEFAULT_LANE_WIDTH_M):
@@ -102,6 +100,18 @@ def reading(T: float | None):
 
     def rj(pull, dpull, a_noise, lane_width_m=DEFAULT_LANE_WIDTH_M):
         return rate_time_jacobian(pull, dpull, a_noise, lane_width_m, T)
+
+    with road_time_as(rt, rj):
+        yield
+
+
+@contextlib.contextmanager
+def road_time_as(rt, rj):
+    """Inside: the road model's time of a pull is rt(pull, a_noise, lane_width_m) and its
+    Jacobian rj(pull, dpull, a_noise, lane_width_m), where driftdoe.calibration.fit,
+    .metrics.road and .metrics.roadnoise (NoiseModel.location) imported them."""
+    from driftdoe.calibration import fit
+    from driftdoe.metrics import road, roadnoise
 
     with mock.patch.object(fit, "road_time", rt), \
             mock.patch.object(fit, "road_time_jacobian", rj), \

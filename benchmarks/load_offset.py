@@ -67,18 +67,15 @@ def offset_estimated():
 
 
 def linearise_at(fleet, names, x, fixed):
-    """The fleet's pulls at x and their Jacobian by forward differences (as posterior.
-    plant_linearisation), as a Linearised about x."""
-    from driftdoe.calibration.posterior import Linearised
-    from driftdoe.metrics.road import signed_pull
+    """The fleet's pulls at x and their Jacobian (posterior.plant_linearisation's forward
+    differences, about x), as a Linearised."""
+    from types import SimpleNamespace
 
-    at = {**fixed, **dict(zip(names, map(float, x)))}
-    pull = signed_pull(fleet.predict(at))
-    D = np.empty((len(pull), len(names)))
-    for j, n in enumerate(names):
-        h = 1e-3 * (1.0 + abs(x[j]))
-        D[:, j] = (signed_pull(fleet.predict({**at, n: at[n] + h})) - pull) / h
-    return Linearised(list(names), np.asarray(x, float), pull, D)
+    from driftdoe.calibration.posterior import Linearised, plant_linearisation
+
+    x = np.asarray(x, float)
+    pull, D = plant_linearisation(fleet, SimpleNamespace(names=[*names, "scale"], x0=x), fixed)
+    return Linearised(list(names), x, pull, D)
 
 
 def linearisation_gap(fleet, lin, p, fixed, t, idx, draws: int = 6) -> float:
