@@ -263,7 +263,7 @@ _HTML_HEADERS = {"term": "Term", "source": "Source", "step": "Step",
                  "pub_df": "DF (thesis)", "pub_seq_ss": "Seq SS (thesis)",
                  "pub_adj_ss": "Adj SS (thesis)", "pub_f": "F (thesis)",
                  "coef": "Coef", "t": "T", "p": "P", "df": "DF", "seq_ss": "Seq SS",
-                 "adj_ss": "Adj SS", "f": "F"}
+                 "adj_ss": "Adj SS", "f": "F", "se": "SE Coef", "what": "Factor"}
 
 
 def _p_two_sided(t: float, df: int) -> float:
