@@ -13,19 +13,27 @@ and the calibrated plant whether it knows:
    the ten wheel values (F1..F5 and S1..S5), its partial F test, and each coefficient with its t;
 2. the shipped plant (data/calibration/roadtest.toml, every value of the file, the road test's
    driver, mirrored rear reading; the road model's expected time): its residuals against the
-   printed times regressed on S1..S5, and on S1 alone;
+   printed times regressed on S1..S5, and on S1 alone; and the same for the calibration of the
+   five fleet parameters before `front_trail_asymmetry` ("the five": DEFAULT_ESTIMATED without
+   it, the asymmetry 0), where the finding was made;
 3. the plant's own answer to the total front toe: each van's expected time with both front toes
-   raised by 0.05 deg (S1 + 0.1 deg), against the van as measured, in seconds per degree of S1;
-4. the same residual regression on S1 for the calibration with the CG's lateral offset
-   estimated too (benchmarks/load_offset.py), whose left-heavy van couples the toe forces'
-   kingpin moments to the total toe;
-5. a centring that grows with the total toe: the calibration with `steering_centring_stiffness`
-   per van max(0, K0 + k (S1 - 0.13 deg)), K0 and k estimated in its place (ToeCentringFleet);
-6. a load asymmetry on the front axle alone (the toe forces are the front wheels'): the
-   calibration with `front_axle_lateral_offset` (plant 1.2.0) estimated beside the five, the
-   driver's offset set as the product sets it.
+   raised by 0.05 deg (S1 + 0.1 deg), against the van as measured, in seconds per degree of S1,
+   for the shipped calibration and for the five;
+4. the same residual regression on S1 for the five with the CG's lateral offset estimated too
+   (benchmarks/load_offset.py's term), whose left-heavy van couples the toe forces' kingpin
+   moments to the total toe;
+5. a centring that grows with the total toe: the five with `steering_centring_stiffness` per van
+   max(0, K0 + k (S1 - 0.13 deg)), K0 and k estimated in its place (ToeCentringFleet);
+6. a load asymmetry on the front axle alone (the toe forces are the front wheels'): the five
+   with `front_axle_lateral_offset` (plant 1.2.0) estimated too, the driver's offset set as the
+   product sets it;
+7. the fleet's common pull carried by something other than a crown (the five with road_crown
+   replaced by one fleet value of: a steering-wheel torque, a residual aligning torque on both
+   front tyres, a residual (ply-steer) force on all four tyres, a side wind): does the plant's
+   total-toe answer depend on what the common pull is?
+8. the five with `front_trail_asymmetry` (plant 1.3.0) estimated: the product's calibration.
 
-Writes benchmarks/total_toe_results.json (about 20 s).
+Writes benchmarks/total_toe_results.json (about a minute).
 """
 
 from __future__ import annotations
@@ -50,6 +58,55 @@ TOE_STEP_DEG = 0.05  # on each front wheel: S1 + 0.1 deg
 
 
 S1_REF_DEG = 0.13  # the fleet's mean total front toe
+ASYMMETRY = "front_trail_asymmetry"
+# item 7: a fleet value spread over the FMU variables it sets, with its search bound
+CARRIERS = {"steering-wheel torque (N.m)": ({"driver_torque": 1.0}, 2.0),
+            "residual aligning torque, both front tyres (N.m)":
+                ({"residual_torque_fl": 1.0, "residual_torque_fr": 1.0}, 20.0),
+            "residual force, all four tyres (N at 3.8 kN)":
+                ({f"residual_force_{w}": 1.0 for w in ("fl", "fr", "rl", "rr")}, 300.0),
+            "side wind (N)": ({"wind_force": 1.0}, 300.0)}
+
+
+def five():
+    """The five fleet parameters of the calibration before front_trail_asymmetry."""
+    from driftdoe.calibration.fit import DEFAULT_ESTIMATED
+
+    return tuple(e for e in DEFAULT_ESTIMATED if e.name != ASYMMETRY)
+
+
+def carrier_fleet(session, vehicles, carrier: dict):
+    """A Fleet whose runs spread the fleet value "common_pull" over the FMU variables of
+    `carrier` (a Fleet of its own per carrier: a Fleet keeps its predictions by value)."""
+    from driftdoe.calibration.fleet import Fleet
+
+    class CarrierFleet(Fleet):
+        def run(self, jobs):
+            out = []
+            for job in jobs:
+                job = dict(job)
+                v = job.pop("common_pull", None)
+                if v is not None:
+                    job.update({n: w * v for n, w in carrier.items()})
+                out.append(job)
+            return self.session.road(out)
+
+    return CarrierFleet(session, vehicles)
+
+
+def carriers(session, vehicles, t, S) -> dict:
+    from driftdoe.calibration.fit import Estimated, calibrate
+
+    out = {}
+    for label, (spread, bound) in CARRIERS.items():
+        fleet = carrier_fleet(session, vehicles, spread)
+        estimated = tuple(e for e in five() if e.name != "road_crown") + (
+            Estimated("common_pull", -bound, bound, 0.0, "", label),)
+        cal = calibrate(fleet, t, estimated=estimated,
+                        starts=({"common_pull": bound / 20}, {"common_pull": -bound / 20}))
+        out[label] = {"parameters": cal.values, "residual_sd_s": float(cal.fit.s),
+                      **residual_on_sums(t - cal.fit.predicted(), S)}
+    return out
 
 
 def toe_centring_fleet(session, vehicles, s1):
@@ -73,19 +130,19 @@ def toe_centring_fleet(session, vehicles, s1):
 
 
 def front_offset_estimated():
-    from driftdoe.calibration.fit import DEFAULT_ESTIMATED, Estimated
+    from driftdoe.calibration.fit import Estimated
 
-    return DEFAULT_ESTIMATED + (Estimated(
+    return five() + (Estimated(
         "front_axle_lateral_offset", -0.3, 0.3, 0.0, "m",
         "the front axle's load centre left of the centreline beyond the driver's offset",
         physical=(0.0, 0.05), source="a powertrain, battery and pedal box on the left"),)
 
 
 def toe_centring(session, vehicles, t, s1) -> dict:
-    from driftdoe.calibration.fit import DEFAULT_ESTIMATED, DEFAULT_STARTS, Estimated, calibrate
+    from driftdoe.calibration.fit import DEFAULT_STARTS, Estimated, calibrate
 
     centring = "steering_centring_stiffness"
-    estimated = tuple(e for e in DEFAULT_ESTIMATED if e.name != centring) + (
+    estimated = tuple(e for e in five() if e.name != centring) + (
         Estimated("centring_K0", 0.0, 20.0, 0.8, "N.m/rad", "centring at S1 = 0.13 deg"),
         Estimated("centring_per_toe", -50.0, 50.0, 0.0, "N.m/rad/deg",
                   "centring per degree of total front toe"))
@@ -130,6 +187,22 @@ def residual_on_sums(e, S) -> dict:
                       "residual_sd_after_s": float(np.sqrt(s1.scale))}}
 
 
+def own_answer(session, road, raised, values, a_n) -> dict:
+    """Item 3: each van's expected time with S1 + 2 TOE_STEP_DEG against as measured."""
+    from driftdoe.alignment import vehicle_parameters
+    from driftdoe.calibration.fleet import Fleet
+    from driftdoe.metrics.road import road_time, signed_pull
+
+    def times(r):
+        return road_time(signed_pull(Fleet(session, vehicle_parameters(r, "mirrored"))
+                                     .predict(values)), a_n)
+
+    base = times(road)
+    per_deg = (times(raised) - base) / (2 * TOE_STEP_DEG)
+    return base, {"median": float(np.median(per_deg)), "min": float(per_deg.min()),
+                  "max": float(per_deg.max())}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", default=str(HERE / "total_toe_results.json"))
@@ -138,7 +211,6 @@ def main() -> None:
     from driftdoe.calibration import CALIBRATION_TOML, load_params
     from driftdoe.calibration.fit import calibrate
     from driftdoe.calibration.fleet import Fleet
-    from driftdoe.metrics.road import road_time, signed_pull
     from driftdoe.sim.session import PlantChoice
     from load_offset import offset_estimated
     from loo_diagnosis import roadtest_arrays
@@ -147,51 +219,64 @@ def main() -> None:
     road, t, _, _ = roadtest_arrays()
     out, S = regressions(road, t)
     params = load_params(CALIBRATION_TOML)
-    a_n = float(params.road.get("value", 0.0))
     raised = road.copy()
     raised[["front_toe_lh", "front_toe_rh"]] += TOE_STEP_DEG
     with PlantChoice().session() as session:
         fleet = Fleet(session, vehicle_parameters(road, "mirrored"))
-        plant = road_time(signed_pull(fleet.predict(dict(params.values))), a_n)
-        up = Fleet(session, vehicle_parameters(raised, "mirrored"))
-        plant_up = road_time(signed_pull(up.predict(dict(params.values))), a_n)
-        cal = calibrate(fleet, t, estimated=offset_estimated(), fixed={})
-        offset_e = t - cal.fit.predicted()
+        plant, own = own_answer(session, road, raised, dict(params.values),
+                                float(params.road.get("value", 0.0)))
+        out["shipped_plant"] = {"residual_sd_s": float(np.std(t - plant, ddof=1)),
+                                **residual_on_sums(t - plant, S), "own_s_per_deg_of_S1": own}
+        base = calibrate(fleet, t, estimated=five())
+        _, own5 = own_answer(session, road, raised, base.plant_values, float(base.fit.x[-1]))
+        out["five"] = {"parameters": base.values, "residual_sd_s": float(base.fit.s),
+                       **residual_on_sums(t - base.fit.predicted(), S),
+                       "own_s_per_deg_of_S1": own5}
+        cal = calibrate(fleet, t, estimated=five() + offset_estimated()[-1:], fixed={})
+        out["offset_estimated"] = {"cg_lateral_offset_m": cal.values["cg_lateral_offset"],
+                                   "residual_sd_s": float(cal.fit.s),
+                                   **residual_on_sums(t - cal.fit.predicted(), S)}
         centred = toe_centring(session, vehicle_parameters(road, "mirrored"), t,
                                S["S1"].to_numpy())
-        centred_e = t - centred.fit.predicted()
+        out["toe_centring"] = {"parameters": centred.values,
+                               "residual_sd_s": float(centred.fit.s),
+                               **residual_on_sums(t - centred.fit.predicted(), S)}
         front = calibrate(fleet, t, estimated=front_offset_estimated())
-        front_e = t - front.fit.predicted()
-    per_deg = (plant_up - plant) / (2 * TOE_STEP_DEG)
-    out["shipped_plant"] = {"residual_sd_s": float(np.std(t - plant, ddof=1)),
-                            **residual_on_sums(t - plant, S),
-                            "own_s_per_deg_of_S1": {"median": float(np.median(per_deg)),
-                                                    "min": float(per_deg.min()),
-                                                    "max": float(per_deg.max())}}
-    out["offset_estimated"] = {"cg_lateral_offset_m": cal.values["cg_lateral_offset"],
-                               "residual_sd_s": float(cal.fit.s),
-                               **residual_on_sums(offset_e, S)}
-    out["toe_centring"] = {"parameters": centred.values, "residual_sd_s": float(centred.fit.s),
-                           **residual_on_sums(centred_e, S)}
-    out["front_axle_offset_estimated"] = {
-        "front_axle_lateral_offset_m": front.values["front_axle_lateral_offset"],
-        "parameters": front.values, "residual_sd_s": float(front.fit.s),
-        **residual_on_sums(front_e, S)}
+        out["front_axle_offset_estimated"] = {
+            "front_axle_lateral_offset_m": front.values["front_axle_lateral_offset"],
+            "parameters": front.values, "residual_sd_s": float(front.fit.s),
+            **residual_on_sums(t - front.fit.predicted(), S)}
+        out["common_pull_carriers"] = carriers(session, vehicle_parameters(road, "mirrored"),
+                                               t, S)
+        asym = calibrate(fleet, t)  # the product's: the five and the asymmetry
+        out["trail_asymmetry_estimated"] = {
+            "front_trail_asymmetry": asym.values[ASYMMETRY], "parameters": asym.values,
+            "residual_sd_s": float(asym.fit.s), **residual_on_sums(t - asym.fit.predicted(), S)}
     out["seconds"] = time.perf_counter() - t_start
     out["load_average_1_5_15_min"] = os.getloadavg()
     Path(args.json).write_text(json.dumps(out, indent=2))
-    r, sp = out["F_and_S"]["coefficients"]["S1"], out["shipped_plant"]
+    r, sp, f5 = out["F_and_S"]["coefficients"]["S1"], out["shipped_plant"], out["five"]
+
+    def left(key):
+        row = out[key]
+        return f"residual sd {row['residual_sd_s']:.3f} s, {row['on_S1']['slope_s_per_deg']:+.2f} s/deg left"
+
     print(f"road: S1 {r['coef']:+.2f} s/deg (t {r['t']:.1f}); partial F of S1..S5 "
-          f"{out['partial_F_test_of_S']['F']:.1f} (p {out['partial_F_test_of_S']['p']:.1e}); "
-          f"plant residual on S1 {sp['on_S1']['slope_s_per_deg']:+.2f} s/deg "
-          f"(t {sp['on_S1']['t']:.1f}, R-sq {sp['on_S1']['r2']:.2f}); the plant's own "
-          f"{sp['own_s_per_deg_of_S1']['median']:+.2f} s/deg; with the offset estimated "
-          f"{out['offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg; a toe centring "
-          f"k {centred.values['centring_per_toe']:+.2f} N.m/rad/deg, residual sd "
-          f"{centred.fit.s:.3f} s, {out['toe_centring']['on_S1']['slope_s_per_deg']:+.2f} s/deg "
-          f"left; a front-axle offset {front.values['front_axle_lateral_offset']:.3f} m, "
-          f"residual sd {front.fit.s:.3f} s, "
-          f"{out['front_axle_offset_estimated']['on_S1']['slope_s_per_deg']:+.2f} s/deg left")
+          f"{out['partial_F_test_of_S']['F']:.1f} (p {out['partial_F_test_of_S']['p']:.1e})")
+    print(f"shipped plant: residual on S1 {sp['on_S1']['slope_s_per_deg']:+.2f} s/deg "
+          f"(t {sp['on_S1']['t']:.1f}), its own {sp['own_s_per_deg_of_S1']['median']:+.2f} s/deg")
+    print(f"the five: residual on S1 {f5['on_S1']['slope_s_per_deg']:+.2f} s/deg "
+          f"(t {f5['on_S1']['t']:.1f}, R-sq {f5['on_S1']['r2']:.2f}), its own "
+          f"{f5['own_s_per_deg_of_S1']['median']:+.2f} s/deg")
+    print(f"offset estimated ({cal.values['cg_lateral_offset']:.3f} m): {left('offset_estimated')}")
+    print(f"toe centring (k {centred.values['centring_per_toe']:+.2f} N.m/rad/deg): "
+          f"{left('toe_centring')}")
+    print(f"front-axle offset ({front.values['front_axle_lateral_offset']:.3f} m): "
+          f"{left('front_axle_offset_estimated')}")
+    for label, row in out["common_pull_carriers"].items():
+        print(f"common pull as {label} ({row['parameters']['common_pull']:+.3g}): residual sd "
+              f"{row['residual_sd_s']:.3f} s, {row['on_S1']['slope_s_per_deg']:+.2f} s/deg left")
+    print(f"trail asymmetry ({asym.values[ASYMMETRY]:.3f}): {left('trail_asymmetry_estimated')}")
 
 
 if __name__ == "__main__":

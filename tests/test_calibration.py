@@ -349,7 +349,7 @@ def test_calibrated_fmu_runs_calibrated_with_no_set_up(cli, tmp_path):
     for name, value in params.values.items():
         assert float(starts[name]) == pytest.approx(value, rel=1e-15), name
     assert md.guid != read_model_description(str(build_fmu())).guid
-    van = {"toe_rl": 0.25, "toe_rr": 0.05, "caster_fl": 1.4}
+    van = {"toe_rl": 0.05, "toe_rr": 0.25, "caster_fr": 1.4}  # rear toe and caster pull right
     baked = simulate_fmu(str(out), stop_time=8.0, output_interval=0.05, start_values=van,
                          output=["y"])["y"][-1]
     set_up = simulate_fmu(str(build_fmu()), stop_time=8.0, output_interval=0.05,

@@ -52,7 +52,7 @@ def mirrored(params: dict, inputs: dict) -> tuple[dict, dict]:
         for a, b in WHEELS:
             p[f"{kind}_{a}"] = -params[f"{kind}_{b}"]
             p[f"{kind}_{b}"] = -params[f"{kind}_{a}"]
-    for offset in ("cg_lateral_offset", "front_axle_lateral_offset"):
+    for offset in ("cg_lateral_offset", "front_axle_lateral_offset", "front_trail_asymmetry"):
         if offset in params:
             p[offset] = -params[offset]
     return p, {k: -v for k, v in inputs.items()}
@@ -66,14 +66,14 @@ angle = st.floats(-0.5, 0.5, allow_nan=False)
        caster=st.tuples(st.floats(1.0, 2.2), st.floats(1.0, 2.2)),
        res=st.tuples(*[st.floats(-50, 50)] * 4), tres=st.tuples(*[st.floats(-5, 5)] * 4),
        crown=st.floats(-0.5, 0.5), wind=st.floats(-100, 100), cg=st.floats(-0.05, 0.05),
-       front_cg=st.floats(-0.05, 0.05))
+       front_cg=st.floats(-0.05, 0.05), trail=st.floats(-0.3, 0.3))
 def test_mirror_left_right_negates_the_drift(bench, toe, camber, caster, res, tres, crown, wind,
-                                             cg, front_cg):
+                                             cg, front_cg, trail):
     p = {"toe_fl": 0.11 + toe[0], "toe_fr": 0.11 + toe[1], "toe_rl": 0.15 + toe[2],
          "toe_rr": 0.15 + toe[3], "camber_fl": -0.61 + camber[0], "camber_fr": -0.61 + camber[1],
          "camber_rl": -1.0 + camber[2], "camber_rr": -1.0 + camber[3],
          "caster_fl": caster[0], "caster_fr": caster[1], "cg_lateral_offset": cg,
-         "front_axle_lateral_offset": front_cg}
+         "front_axle_lateral_offset": front_cg, "front_trail_asymmetry": trail}
     for i, w in enumerate(("fl", "fr", "rl", "rr")):
         p[f"residual_force_{w}"] = res[i]
         p[f"residual_torque_{w}"] = tres[i]
@@ -122,6 +122,22 @@ def test_a_centre_of_gravity_left_of_the_centreline_pulls_right_through_the_stee
     assert r["kingpin_moment"][0] < 0 and r["steering_wheel_angle"][-1] < 0
     locked = y_end(bench, {"cg_lateral_offset": 0.01, "steering_locked": True})
     assert 0 < locked < abs(y1)
+
+
+def test_a_longer_left_trail_makes_toe_in_pull_left_and_toe_out_pull_right(bench):
+    # Toed in, each front tyre pushes inward at its trail behind the steering axis, and its
+    # aligning moment turns it back toward straight ahead; equal trails cancel at the rack. With
+    # the left tyre's trail the longer (front_trail_asymmetry > 0) the left wheel's moment wins:
+    # the free steering turns left, by more the more toe-in (linear in the total toe), and a
+    # toed-out pair pulls the other way. With mirror-symmetric tyres toe alone keeps the lane.
+    def y(toe, asym):
+        return y_end(bench, {"toe_fl": toe, "toe_fr": toe, "front_trail_asymmetry": asym,
+                             **FREE_OF_FRICTION})
+
+    assert abs(y(0.11, 0.0)) < 1e-6
+    y1, y2 = y(0.11, 0.2), y(0.22, 0.2)
+    assert y1 > 0.5 and y2 == pytest.approx(2.0 * y1, rel=0.1)
+    assert y(-0.11, 0.2) == pytest.approx(-y1, rel=0.1)
 
 
 def test_crown_pulls_downhill(bench):

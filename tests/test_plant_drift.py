@@ -1,6 +1,7 @@
 """Physics worth calibrating: each side-to-side factor pulls its own way, the way the textbook
 rules say (plant.md check 3, on the whole van with the steering released), and the calibrated
-plant (data/calibration/roadtest.toml, crown and driver left out: the alignment alone) drifts
+plant (data/calibration/roadtest.toml, crown, driver and trail asymmetry left out: the alignment
+alone) drifts
 one lane (3.5 m) at 80 km/h at the corners of Table 3.10's windows in the seconds the thesis'
 road tests show (4-18 s, chapter 3.3), not in minutes and not in fractions of a second."""
 
@@ -24,7 +25,8 @@ def bench():
 
 @pytest.fixture(scope="module")
 def calibrated():
-    # the alignment alone: the fleet's common pull (the fitted crown, the driver) left out
+    # the alignment alone: the fleet's common pull (the fitted crown, the driver, the trail
+    # asymmetry that turns the nominal toe-in into a pull) left out
     return {k: v for k, v in load_params(CALIBRATION_TOML).values.items()
             if k not in COMMON_PULL}
 

@@ -66,9 +66,11 @@ def test_sobol_indices(scored):
     for n in sob["ST"]:
         assert sob["ST"][n] >= 0 and sob["S1_conf"][n] > 0
         assert sob["S1"][n] <= sob["ST"][n] + sob["S1_conf"][n] + sob["ST_conf"][n]
-    # the van is left-right symmetric: each left wheel matters as its right one
-    for left, right in (("toe_fl", "toe_fr"), ("camber_fl", "camber_fr"),
-                        ("caster_fl", "caster_fr"), ("camber_rl", "camber_rr")):
+    # each left wheel matters as its right one, but for the front toes: the calibration's front
+    # trail asymmetry (fmus/README.md, "Front trail asymmetry") weighs the two front tyres'
+    # aligning moments unequally, so a toe difference pulls too and the right toe weighs more
+    for left, right in (("camber_fl", "camber_fr"), ("caster_fl", "caster_fr"),
+                        ("camber_rl", "camber_rr")):
         assert abs(sob["ST"][left] - sob["ST"][right]) <= sob["ST_conf"][left] + \
             sob["ST_conf"][right] + 0.01
     # the pull is nearly additive: first-order indices sum to about 1

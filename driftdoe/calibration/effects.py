@@ -97,8 +97,10 @@ def print_tables(plant: PlantSession, base: dict | None, label: str) -> None:
 
 
 # What pulls every road-tested van alike, left out where a table shows the alignment alone: the
-# fitted crown and the driver in the left seat (driftdoe.calibration.fit.ROADTEST_FIXED).
-COMMON_PULL = ("road_crown", "cg_lateral_offset")
+# fitted crown, the driver in the left seat (driftdoe.calibration.fit.ROADTEST_FIXED) and the
+# fitted front trail asymmetry, which makes the nominal toe-in of every van pull left (on its own
+# it is no side-to-side difference: it acts through the total front toe).
+COMMON_PULL = ("road_crown", "cg_lateral_offset", "front_trail_asymmetry")
 
 
 def main() -> None:
@@ -110,7 +112,8 @@ def main() -> None:
             values = {k: v for k, v in load_params(CALIBRATION_TOML).values.items()
                       if k not in COMMON_PULL}  # the alignment alone
             print_tables(plant, values,
-                         f"calibrated ({CALIBRATION_TOML.name}), no crown and no driver")
+                         f"calibrated ({CALIBRATION_TOML.name}), no crown, no driver and "
+                         "no trail asymmetry")
 
 
 if __name__ == "__main__":

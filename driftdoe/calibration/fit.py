@@ -127,6 +127,21 @@ DEFAULT_ESTIMATED = (
                      "scale): a brush model's contact length / 6 gives 18-22 mm for a "
                      "195/65R15 at 2.5-2.8 bar, published PAC2002 car and van sets 33-45 mm",
               outside="a pneumatic trail outside what tyres of the size have"),
+    Estimated("front_trail_asymmetry", -0.6, 0.6, 0.0, "1",
+              "left-right split of the front tyres' pneumatic trails, (1 + a) left and (1 - a) "
+              "right: what the toe forces' kingpin moments leave uncancelled",
+              physical=(-0.03, 0.03), physical_value=0.0,
+              source="mirror-symmetric tyres and suspension give 0 (the driver's load is the "
+                     "plant's own, through the wheel loads); the aligning-moment scatter between "
+                     "two tyres of one build, a few per cent, is random per van and averages out "
+                     "over a fleet",
+              outside="an empirical left-right asymmetry of the front tyres' aligning moments "
+                      "about their steering axes: it carries the road test's answer to the total "
+                      "front toe (about +7 s per degree of toe-in; README, 'The total front toe'), "
+                      "which no mechanism of the plant gives at a plausible size (a front-left "
+                      "wheel 1.8 kN heavier than the right would); every answer that moves the "
+                      "total front toe rests on it, and vans with other tyres or steering share it "
+                      "only if they share its cause"),
 )
 # How the road test loaded every van, as plant values set on each of its runs (a --params file
 # may override them): a driver in the left seat of a left-hand-drive van (thesis, section 3.1:

@@ -234,7 +234,12 @@ void dv_derivatives(dv_model *m)
         double alpha = hd - atan2(vyi, vxi);
         double fz = fmax(Fz[i], 50.0);   /* wheel lift is outside the model's range */
         dv_tyre_out to;
-        dv_tyre_lateral(&ts, m->v[lagvr[i]], c->gamma[i], fz, &to);
+        /* the front tyres' pneumatic trails split by front_trail_asymmetry (0: mirror-symmetric
+         * tyres; fmus/README.md, "Front trail asymmetry") */
+        dv_tyre_scales tsi = ts;
+        if (i == FL) tsi.ltr *= 1.0 + P(front_trail_asymmetry);
+        if (i == FR) tsi.ltr *= 1.0 - P(front_trail_asymmetry);
+        dv_tyre_lateral(&tsi, m->v[lagvr[i]], c->gamma[i], fz, &to);
         double Fy = to.Fy + res_f[i] * fz / Fz0;
         double Mz = to.Mz + res_t[i] * fz / Fz0;
         double Fx = (i < 2 ? 0.5 * Fd : 0.0) - P(rolling_resistance) * fz;
