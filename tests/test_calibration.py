@@ -197,6 +197,10 @@ def test_the_fitted_terms_sentence_gives_each_flag_its_value_and_range():
     # a flag of another kind (at a search bound) is given up to its reason
     bound = fitted_terms_sentence({"x": "x = 2 is at its search bound: not identified"})
     assert bound.endswith(": x = 2 is at its search bound.")
+    # a term at a bound and outside its range (calibrate joins the two with "; ") is named once
+    both = fitted_terms_sentence({"t": "t = 1e-08 is at its search bound; t = 1e-08 is outside "
+                                       "its physical range [0.5, 1.2]: switched off"})
+    assert both.endswith(": t = 1e-08 (physical [0.5, 1.2], at its search bound).")
     assert fitted_terms_sentence({}) == ""
 
 

@@ -75,8 +75,9 @@ def flags(params: ParamSet) -> dict[str, str]:
     return out
 
 
-_FLAG_HEAD = re.compile(r"^(?P<name>\S+) = (?P<value>.+?) is outside its physical range "
-                        r"(?P<range>\[[^\]]*\])")
+_FLAG_HEAD = re.compile(r"(?:^|; )(?P<name>\S+) = (?P<value>[^;]+?) is outside its physical "
+                        r"range (?P<range>\[[^\]]*\])")
+_AT_BOUND = "is at its search bound"
 
 
 def fitted_terms_sentence(fitted: dict[str, str], source: str = "",
@@ -88,8 +89,9 @@ def fitted_terms_sentence(fitted: dict[str, str], source: str = "",
         return ""
     heads = []
     for name, flag in fitted.items():
-        m = _FLAG_HEAD.match(flag)
-        heads.append(f"{name} = {m['value']} (physical {m['range']})" if m
+        m = _FLAG_HEAD.search(flag)  # a term at a bound too: "X is at its search bound; X ..."
+        bound = ", at its search bound" if _AT_BOUND in flag else ""
+        heads.append(f"{name} = {m['value']} (physical {m['range']}{bound})" if m
                      else flag.split(":", 1)[0])
     n = len(fitted)
     where = f"; {source} says why" if source else ""
