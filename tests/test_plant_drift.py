@@ -57,7 +57,8 @@ def test_calibrated_window_corners_drift_in_road_test_range(bench, calibrated):
     # front toe is the weakest difference (the road test's own regression on F1..F5 cannot tell
     # its effect from zero: -1.4 +- 3.7 s per degree, README "Does the plant predict the
     # road?"); since the steering kinematics were fixed (issue 17) its full window alone takes
-    # the van about 3 m in 30 s, just short of the lane: the other four cross
+    # the van 3-4.5 m in 30 s, about a lane (the six-parameter calibration crosses at 27 s): the
+    # other four cross well inside 30 s
     toe = [r for r in rows if r["factor"].startswith("F1")]
     assert all(2.0 < abs(r["y_end_m"]) for r in toe)
     times = np.array([r["drift_time_s"] for r in rows if not r["factor"].startswith("F1")])
