@@ -68,3 +68,28 @@ def test_calibrated_window_corners_drift_in_road_test_range(bench, calibrated):
     assert np.all((corners > 4.0) & (corners < 30.0))
     assert np.mean(corners <= 18.0) >= 0.8
     assert 7.0 <= np.median(corners) <= 14.0
+
+
+def test_the_calibrated_plant_answers_the_total_front_toe_as_the_road_test_does(bench):
+    # The road test: +7.0 s per degree of total toe-in (t 7.8; README "The total front toe").
+    # A mirror-symmetric plant cannot answer it; the calibration's front trail asymmetry does
+    # (fmus/README.md, "Front trail asymmetry"): with the fleet's common pull to the right, more
+    # toe-in on both wheels turns the free steering left, against the drift, and the van takes
+    # longer to leave its lane; with the asymmetry at 0 the same change does little. The van: a
+    # caster split to the window's ends (F3 +0.5 deg, a pull to the right), so that it drifts in
+    # the road test's seconds (at nominal it drifts so slowly that any change moves its time a
+    # lot: the time goes as the pull to the -1/2).
+    full = {**load_params(CALIBRATION_TOML).values, "caster_fl": 1.85, "caster_fr": 1.35}
+    assert full["front_trail_asymmetry"] > 0.1
+
+    def times(values):
+        runs = bench.run([{**values, "toe_fl": 0.11 + d, "toe_fr": 0.11 + d}
+                          for d in (0.0, 0.05)])
+        assert all(r["drift_direction"] == "right" for r in runs)
+        return [float(r["drift_time_s"]) for r in runs]
+
+    base, raised = times(full)
+    per_degree = (raised - base) / 0.1
+    assert 5.0 < base < 12.0 and 3.0 < per_degree < 20.0
+    flat_base, flat_raised = times({**full, "front_trail_asymmetry": 0.0})
+    assert abs(flat_raised - flat_base) / 0.1 < per_degree / 3
