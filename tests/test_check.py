@@ -104,9 +104,11 @@ def test_a_toe_fix_raises_p_good_and_holds_when_checked_again(fleet_check):
         rows.append({"vehicle": r.vehicle, **van.to_dict()})
     again = check_vehicles(pd.DataFrame(rows), load_params(CALIBRATION_TOML))
     for r, a in zip(fixed, again):   # the adjusted van checked afresh: what the fix promised
+        # (the confirmation keeps the unfixed van's Jacobian columns that the toe difference
+        # leaves alone, toe_fix.TOE_DEPENDENT: P(good) to 0.005, the median to 0.02 s)
         assert a.probabilities["good"] == pytest.approx(r.toe_fix["probabilities"]["good"],
-                                                        abs=1e-6)
-        assert a.drift_time_s == pytest.approx(r.toe_fix["drift_time_s"], abs=1e-6)
+                                                        abs=0.005)
+        assert a.drift_time_s == pytest.approx(r.toe_fix["drift_time_s"], abs=0.02)
 
 
 def test_check_result_renderings(fleet_check):
@@ -187,8 +189,9 @@ def test_cli_json_is_the_documented_list(cli, tmp_path):
     assert text.returncode == 0 and "verdict" in text.stdout and "good:" in text.stdout
     said = [ln for ln in text.stdout.splitlines() if ln.startswith("These answers rest on")]
     assert len(said) == 1 and f"{len(flagged)} fitted terms" in said[0], text.stdout
-    for name in flagged:  # each with its value, as the file's flag gives it
-        assert why[name].split(" is outside")[0] in said[0], name
+    for name in flagged:  # each with its value, as the file's flag gives it (a term at its
+        # bound too is flagged "X = v is at its search bound; X = v is outside ...")
+        assert why[name].split(" is outside")[0].split("; ")[-1] in said[0], name
     assert "road_crown = " in said[0] and "(physical [0, 0])" in said[0]  # a crown-free road
     assert "data/calibration/roadtest.toml says why" in said[0]
 

@@ -97,6 +97,27 @@ def test_the_toe_range_keeps_both_wheels_in_the_window():
         toe_range({"toe_fl": 0.30, "toe_fr": 0.30}, (0.04, 0.18))[1] - 0.28
 
 
+def test_a_toe_fixs_probabilities_after_are_those_of_a_full_linearisation(fleet_check):
+    """The fix's confirmation differences only the TOE_DEPENDENT columns at the adjusted van
+    and keeps the unfixed van's others: the reported P(each class) after must be what a full
+    linearisation (all six columns) of the fixed van gives, to 0.005."""
+    params = load_params(CALIBRATION_TOML)
+    post = posterior_mod.from_params(params)
+    table = read_alignments(ROADTEST_CSV)
+    fixed = [(i, v.toe_fix) for i, v in enumerate(fleet_check.vans) if v.toe_fix]
+    assert len(fixed) >= 5, "the road test's vans should need some toe fixes"
+    after = table.iloc[[i for i, _ in fixed]].copy()
+    for col in ("front_toe_lh", "front_toe_rh"):
+        after[col] = [f[col] for _, f in fixed]
+    with PlantSession() as session:
+        pull, dpull = posterior_mod.plant_linearisation(
+            Fleet(session, vehicle_parameters(after, "mirrored")), post, dict(params.values))
+    full = predictive(post, pull, dpull).class_probabilities((7.0, 10.0))
+    for (i, fix), p in zip(fixed, full):
+        for k, name in enumerate(CLASSES):
+            assert fix["probabilities"][name] == pytest.approx(p[k], abs=0.005), (i, name)
+
+
 def test_target_good_is_reached_when_reported_as_reached(cli, tmp_path):
     road = load_roadtest()
     road.iloc[:10].to_csv(tmp_path / "shift.csv", index=False)

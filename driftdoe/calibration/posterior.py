@@ -386,18 +386,29 @@ def from_params(params) -> Posterior:
                                   "ess_bulk": dict(zip(t["names"], t.get("ess_bulk", [])))})
 
 
-def plant_linearisation(fleet, p: Posterior, fixed: dict | None = None
+def plant_linearisation(fleet, p: Posterior, fixed: dict | None = None, *,
+                        only: tuple[str, ...] | None = None, base: np.ndarray | None = None
                         ) -> tuple[np.ndarray, np.ndarray]:
     """Pulls of a Fleet's vans at the posterior's linearisation point and their Jacobian by
     forward differences (1 + p plant runs per van): what `predictive.predictive` takes, for
-    vans the calibration never saw (check, window)."""
+    vans the calibration never saw (check, window). With `only` (parameter names) and `base`
+    (a Jacobian of the same shape), only those columns are differenced and the others are
+    `base`'s (1 + len(only) runs): the toe fix's confirmation, whose other columns do not move
+    with the change (driftdoe.quality.toe_fix.TOE_DEPENDENT)."""
     from driftdoe.metrics.road import signed_pull
 
     names = p.names[:-1]
     at = {**(fixed or {}), **dict(zip(names, map(float, p.x0)))}
     pull = signed_pull(fleet.predict(at))
-    D = np.empty((len(pull), len(names)))
+    if only is None:
+        D = np.empty((len(pull), len(names)))
+    else:
+        D = np.array(base, float, copy=True)
+        if D.shape != (len(pull), len(names)):
+            raise ValueError(f"base Jacobian of shape {D.shape}: expected {(len(pull), len(names))}")
     for j, name in enumerate(names):
+        if only is not None and name not in only:
+            continue
         h = 1e-3 * (1.0 + abs(p.x0[j]))
         D[:, j] = (signed_pull(fleet.predict({**at, name: at[name] + h})) - pull) / h
     return pull, D

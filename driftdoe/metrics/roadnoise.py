@@ -57,41 +57,49 @@ def _normal_between(z_lo, z_hi) -> np.ndarray:
                     special.ndtr(-z_hi))
 
 
-def _flat_table(dz: float, zmax: float):
-    """log P(G >= z) of the generalised normal of shape FLAT_SHAPE on z = 0, dz, ..., and its
-    derivative per grid step (-f/Q dz), for `_flat_far`'s cubic Hermite interpolation."""
+def _flat_table(dz: float, zmax: float) -> np.ndarray:
+    """The cubic Hermite interpolant of log P(G >= z) (G the generalised normal of shape
+    FLAT_SHAPE) on z = 0, dz, ...: per grid interval the coefficients (c3, c2, c1, c0) of
+    c0 + c1 t + c2 t^2 + c3 t^3, t in [0, 1) across it, from log Q and its derivative per grid
+    step (-f/Q dz) at both ends, for `_flat_far`'s Horner evaluation."""
     z = np.arange(0.0, zmax + 2.5 * dz, dz)
     log_q = np.log(0.5 * special.gammaincc(_FLAT_A, z ** FLAT_SHAPE))
     log_f = np.log(FLAT_SHAPE / (2.0 * special.gamma(_FLAT_A))) - z ** FLAT_SHAPE
-    return log_q, -np.exp(log_f - log_q) * dz
+    dlog_q = -np.exp(log_f - log_q) * dz
+    q0, q1, d0, d1 = log_q[:-1], log_q[1:], dlog_q[:-1], dlog_q[1:]
+    return np.stack([2.0 * (q0 - q1) + d0 + d1, 3.0 * (q1 - q0) - 2.0 * d0 - d1, d0, q0])
 
 
 _FLAT_DZ, _FLAT_ZMAX = 1.0 / 512, 5.0  # beyond 5, Q < 1e-272: scipy's gamma on those few
-_FLAT_LOG_Q, _FLAT_DLOG_Q = _flat_table(_FLAT_DZ, _FLAT_ZMAX)
+_FLAT_C3, _FLAT_C2, _FLAT_C1, _FLAT_C0 = _flat_table(_FLAT_DZ, _FLAT_ZMAX)
 
 
 def _flat_far(x) -> np.ndarray:
     """P(G >= x) for x >= 0 (G the generalised normal of shape FLAT_SHAPE): its log interpolated
-    by cubic Hermite on a 1/512 grid (relative error under 1e-11, tests/test_roadnoise.py), as
-    fast as the normal's ndtr where scipy's incomplete gamma is 25 times slower; the posterior,
-    the toe fix's grid and the window's shares evaluate it tens of millions of times."""
+    by cubic Hermite on a 1/512 grid (relative error under 1e-11, tests/test_roadnoise.py),
+    evaluated in Horner form in place: as fast as the normal's ndtr where scipy's incomplete
+    gamma is 25 times slower; the posterior, the toe fix's grid and the window's shares evaluate
+    it tens of millions of times."""
     x = np.asarray(x, float)
+    if x.ndim == 0:  # the in-place Horner steps need an array
+        return _flat_far(x.reshape(1))[0]
     u = np.minimum(x, _FLAT_ZMAX) * (1.0 / _FLAT_DZ)
     bad = np.isnan(u)
-    if bad.any():
+    any_bad = bool(bad.any())
+    if any_bad:
         u = np.where(bad, 0.0, u)
     i = u.astype(np.intp)
     t = u - i
-    t2 = t * t
-    t3 = t2 * t
-    y = ((2.0 * t3 - 3.0 * t2 + 1.0) * _FLAT_LOG_Q[i] + (t3 - 2.0 * t2 + t) * _FLAT_DLOG_Q[i]
-         + (3.0 * t2 - 2.0 * t3) * _FLAT_LOG_Q[i + 1] + (t3 - t2) * _FLAT_DLOG_Q[i + 1])
-    out = np.exp(y)
+    y = _FLAT_C3.take(i)
+    for c in (_FLAT_C2, _FLAT_C1, _FLAT_C0):
+        y *= t
+        y += c.take(i)
+    out = np.exp(y, out=y)
     big = x > _FLAT_ZMAX
     if big.any():
         out = np.where(big, 0.5 * special.gammaincc(_FLAT_A, np.where(big, x, 0.0) ** FLAT_SHAPE),
                        out)
-    return np.where(bad, np.nan, out) if bad.any() else out
+    return np.where(bad, np.nan, out) if any_bad else out
 
 
 def _flat_tails(z) -> tuple[np.ndarray, np.ndarray]:
@@ -99,7 +107,8 @@ def _flat_tails(z) -> tuple[np.ndarray, np.ndarray]:
     tail's survival function (no cancellation near 0 or 1)."""
     z = np.asarray(z, float)
     far = _flat_far(np.abs(z))  # beyond |z| on one side
-    return np.where(z < 0, far, 1.0 - far), np.where(z > 0, far, 1.0 - far)
+    near = 1.0 - far
+    return np.where(z < 0, far, near), np.where(z > 0, far, near)
 
 
 @dataclass(frozen=True)

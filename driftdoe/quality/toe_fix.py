@@ -12,8 +12,10 @@ the wheel). So the search works on the plant in three steps:
 
 1. a probe at d = PROBE_DEG (one plant run per van) gives each van's slope; the posterior's
    draws of the pull are shifted by it over a grid of d inside the toe window;
-2. the best d of that model (below) is confirmed on the plant with a full linearisation at the
-   adjusted van (pull and Jacobian, 1 + p runs), which is what the reported P(good) after rests on;
+2. the best d of that model (below) is confirmed on the plant by a linearisation at the adjusted
+   van, which is what the reported P(good) after rests on: its pull, and the Jacobian columns
+   of the parameters that set how far the released steering answers a toe imbalance
+   (TOE_DEPENDENT, 1 + 2 runs); the other columns are the unfixed van's;
 3. the confirmed linearisation and the van's own (at d = 0) bound a bilinear model in (x, d)
    exact at both ends; its best d, if it differs by more than SAME_DEG, is confirmed too, and
    the better of the confirmed changes is kept.
@@ -37,6 +39,17 @@ GRID_POINTS = 57       # d values per van over its window (<= 0.005 deg apart on
 SAME_DEG = 0.004       # step 3 confirms its own d only if it moved further than this
 MIN_GAIN = 0.01        # the smallest rise of P(good) reported as a fix
 _CHUNK = 32            # vans per block of the grid's (grid, draws, vans) arrays
+
+# The fleet parameters whose Jacobian column moves with the toe difference: the released
+# steering's restoring moment (the centring and the trails) sets how far the wheel turns in
+# answer to a toe imbalance, so their columns change with d (median 23 % and 10 % over the
+# 203 fixes of benchmarks/bench_check.py's 500 vans, 95th percentile 69 % and 27 %). The other
+# columns answer what d leaves alone (the crown, the rear camber's coupling, the front camber,
+# the total toe's asymmetry): they move by under 1.3 % (95th percentile), and taken from the
+# unfixed van they move P(good) after by at most 0.0016 and the median time by 6 ms
+# (tests/test_check_probabilities.py checks it against a full linearisation). A confirmation
+# differences these alone: 3 runs a van instead of 7.
+TOE_DEPENDENT = ("steering_centring_stiffness", "tyre_trail_scale")
 
 
 def adjusted(job: dict, d: float) -> dict:
@@ -82,10 +95,11 @@ def _choose(grid: np.ndarray, curve: np.ndarray, target: float | None) -> np.nda
     return g[best, cols]
 
 
-def _confirm(session, post, fixed, jobs, d) -> tuple[np.ndarray, np.ndarray]:
-    """Pulls and Jacobian of the vans adjusted by d, on the plant."""
+def _confirm(session, post, fixed, jobs, d, dpull) -> tuple[np.ndarray, np.ndarray]:
+    """Pulls and Jacobian of the vans adjusted by d, on the plant: the TOE_DEPENDENT columns
+    differenced at the adjusted vans, the others the unfixed vans' (`dpull`)."""
     return plant_linearisation(Fleet(session, [adjusted(j, x) for j, x in zip(jobs, d)]),
-                               post, fixed)
+                               post, fixed, only=TOE_DEPENDENT, base=dpull)
 
 
 def _better(pa, pb, da, db, target):
@@ -122,7 +136,7 @@ def toe_fixes(session, post: Posterior, fixed: dict, jobs: list[dict], pull: np.
 
     d1 = round_d(_choose(grid, _model_curve(post, p0, p_probe, zero, zero + PROBE_DEG, grid,
                                             good_s), target))
-    lin1 = _confirm(session, post, fixed, jobs_i, d1)
+    lin1 = _confirm(session, post, fixed, jobs_i, d1, dpull[idx])
     p1 = linear_pulls(post, *lin1)
     got1 = _p_good(post, p1, good_s)
     safe = np.where(np.abs(d1) > 1e-9, d1, PROBE_DEG)  # d1 = 0: no second model to draw
@@ -130,7 +144,8 @@ def toe_fixes(session, post: Posterior, fixed: dict, jobs: list[dict], pull: np.
     again = np.flatnonzero((np.abs(d2 - d1) > SAME_DEG) & (np.abs(d1) > 1e-9))
     d_best, lin_best, got = d1.copy(), (lin1[0].copy(), lin1[1].copy()), got1.copy()
     if len(again):
-        lin2 = _confirm(session, post, fixed, [jobs_i[k] for k in again], d2[again])
+        lin2 = _confirm(session, post, fixed, [jobs_i[k] for k in again], d2[again],
+                        dpull[idx][again])
         got2 = _p_good(post, linear_pulls(post, *lin2), good_s)
         take = _better(got1[again], got2, d1[again], d2[again], target)
         for k, t, g, a, D in zip(again, take, got2, *lin2):
