@@ -248,6 +248,14 @@ def test_default_report_in_chromium(default_report, browser, tmp_path):
                      r"[\d.]+-[\d.]+ %\)\)\. Tighten \w[\w ,]+(?: \([\w ]+\))? first "
                      r"\(probability 0\.\d\d over the calibration\)\.", summary), summary
     # a tie names the row ("front camber, both wheels"), one wheel its parameter and row
+    # the window card's bars are the same posterior's indices as its answer (their medians),
+    # and the ranking card says that answer beside its DOE columns, which rank at the estimate
+    tf = json.loads((default_report.parent / "tolerance-window" / "window.json").read_text())[
+        "tighten_first"]
+    bars = page.locator("#summary-window [id*='-sens-'] title").all_text_contents()
+    assert sorted(bars) == sorted(f"{k}: {v:.3g}" for k, v in tf["ST_median"].items())
+    assert f"Over the posterior: {tf['answer']} first ({tf['answer_probability']:.2f})" in \
+        page.locator("#summary-ranking").inner_text()
     assert "not run in this pipeline" not in summary
     # each part links to the section it comes from
     for part in ("verdicts", "ranking", "plant-skill", "window"):

@@ -70,6 +70,32 @@ def test_window_part_reads_a_window_result():
     assert "tolerance-window;" not in html
 
 
+def test_ranking_part_gives_the_posteriors_tolerance_beside_the_estimates_columns():
+    """The plant-DOE columns rank at the calibration's estimate; the window's tolerance to
+    tighten first is a probability over its posterior. Where they name different firsts, the
+    ranking card says both and why, so that its two cards do not seem to disagree."""
+    def findings(first):
+        f = Findings()
+        f.add("ranking", ToleranceRanking("plant DOE: window", (first, "front caster")),
+              stage="window-doe", title="Drift over the window")
+        f.add("ranking", ToleranceRanking("road test (65 vans)", ("rear camber",),
+                                          source="road test"),
+              stage="thesis-statistics", title="Statistics")
+        f.add("window", WindowResult(
+            window="Table 3.10", shares={"reject": 0.005, "acceptable": 0.28, "good": 0.715},
+            n=100_000, tighten_first="front camber, both wheels",
+            tighten_first_probability=0.69), stage="tolerance-window", title="The window")
+        return build_summary(f, ["tolerance-study", "thesis-statistics",
+                                 "tolerance-window"]).html
+
+    html = findings("rear camber")
+    card = html[html.index('id="summary-ranking"'):html.index('id="summary-window"')]
+    assert ("Over the posterior: front camber, both wheels first (0.69); the plant DOE ranks "
+            "at the estimate. From ") in card
+    same = findings("front camber")
+    assert "both wheels first (0.69). From " in same and "the estimate" not in same
+
+
 def test_window_part_gives_the_recommended_window_and_its_cost_ratio():
     """The tolerance pipeline's question (issue 18 item 7): the window the search recommends,
     beside the given one, one row per tolerance whose wheels agree, and its cost ratio."""

@@ -534,6 +534,9 @@ def _road_summary(r) -> dict:
            "road_interval": {k: tuple(v) for k, v in road["road_share_interval"].items()},
            "road_level": float(road["road_share_level"])}
     if tf:
+        if tf.get("ST_median"):  # the figure beside the answer: the same posterior's indices
+            out.update(sensitivity=dict(tf["ST_median"]), sensitivity_name=(
+                "total Sobol index of the lateral pull (posterior median)"))
         out.update(tighten_probability=dict(tf["probability"]),
                    tighten_first=f"{tf['answer']}" + ("" if tf["tie"] else
                                                       f" ({_tolerance_label(tf['answer'])})"),
@@ -593,10 +596,11 @@ def _tolerance_window(stage: ToleranceWindowStage, ctx: Any) -> Section:
     tighten = r.sobol.get("tighten_first")
     fields = {"tighten_first": f"{_tolerance_label(tighten)} ({tighten})" if tighten else None,
               **_road_summary(r), **_search_summary(r.optimize)}
+    fields = {"sensitivity": dict(r.sobol["ST"]) or None,
+              "sensitivity_name": "total Sobol index of the lateral pull", **fields}
     ctx.publish("window", WindowResult(
         window=r.label, shares=dict(r.share), ci={k: tuple(v) for k, v in r.ci.items()},
-        n=int(r.n), method=str(r.method), sensitivity=dict(r.sobol["ST"]) or None,
-        sensitivity_name="total Sobol index of the lateral pull", **fields))
+        n=int(r.n), method=str(r.method), **fields))
     ctx.publish("verdicts", VerdictShares(f"production in {r.label} (predicted)", dict(r.share),
                                           predicted=True))
     kinds = r.figure_kinds()

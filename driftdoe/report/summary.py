@@ -283,7 +283,25 @@ def _verdict_card(items: list[Published], kinds_run: set[str]) -> str:
                           tooltips=tips)
 
 
-def _ranking_card(items: list[Published], kinds_run: set[str]) -> str:
+def _posterior_ranking(columns: list[ToleranceRanking], windows: list[Published]) -> str:
+    """The window's answer over the calibration's posterior beside the DOE columns, which rank
+    at the calibration's estimate: one sentence of the card's footer, saying so where the two
+    name different firsts (a reader of both cards should not have to guess why they differ)."""
+    found = next((p for p in windows if p.value.tighten_first
+                  and p.value.tighten_first_probability is not None), None)
+    if found is None:
+        return ""
+    w = found.value
+    other = [c.what for c in columns if c.source == "plant" and c.order
+             and not w.tighten_first.startswith(c.order[0])]
+    text = f"Over the posterior: {w.tighten_first} first ({w.tighten_first_probability:.2f})"
+    if other:
+        text += f"; the plant DOE{'s rank' if len(other) > 1 else ' ranks'} at the estimate"
+    return html.escape(text) + ". "
+
+
+def _ranking_card(items: list[Published], kinds_run: set[str],
+                  windows: list[Published] = ()) -> str:
     parts = []
     # road-test statistics beside the plant's DOEs beside the thesis' Table 3.14
     rank = {"road test": 0, "plant": 1, "thesis": 2}
@@ -309,7 +327,8 @@ def _ranking_card(items: list[Published], kinds_run: set[str]) -> str:
         parts.append(_missing("tolerance-study", "the plant's DOE"))
     if "thesis-statistics" not in kinds_run:
         parts.append(_missing("thesis-statistics", "the road test's and Table 3.14's ranking"))
-    parts.append(_from(items))
+    parts.append(f'<p class="from">{_posterior_ranking(columns, list(windows))}'
+                 f"{_sources(items)}</p>")
     return "".join(parts)
 
 
@@ -371,7 +390,7 @@ def _window_card(items: list[Published]) -> str:
     recommended = _recommended_html(w)
     probs = ""
     if w.tighten_probability:  # the three likeliest: the section has them all
-        probs = (" P(the tolerance to tighten first, by its share of the pull's variance): "
+        probs = (" P(first to tighten): "
                  + ", ".join(
             f"{k} {p:.2f}" for k, p in sorted(w.tighten_probability.items(),
                                               key=lambda kv: -kv[1])[:3] if p > 0) + ".")
@@ -394,8 +413,8 @@ def _window_card(items: list[Published]) -> str:
     ax.set_xlabel(w.sensitivity_name, fontsize=8)
     ax.tick_params(labelsize=7)
     tips = {f"sens-{i}": f"{k}: {w.sensitivity[k]:.3g}" for i, k in enumerate(names)}
-    name = w.sensitivity_name[:1].upper() + w.sensitivity_name[1:]
-    return text + _figure(fig, f"{name}, per parameter of the window. " + _sources(items),
+    # the axis names the index; the caption only what a bar is (the card has no line to spare)
+    return text + _figure(fig, "One bar per parameter of the window. " + _sources(items),
                           tooltips=tips)
 
 
@@ -453,7 +472,8 @@ def build_summary(findings: Findings, kinds_run: Sequence[str],
         SECTION_TITLES.update(titles)
     kinds = set(kinds_run)
     render = {"verdicts": lambda items: _verdict_card(items, kinds),
-              "ranking": lambda items: _ranking_card(items, kinds),
+              "ranking": lambda items: _ranking_card(items, kinds,
+                                                     findings.get("window") or ()),
               "plant-skill": _skill_card, "window": _window_card}
     answered = [p for p in PARTS if findings.get(p.key)]
     body = "".join(f'<div class="card" id="summary-{p.key}"><h3>{html.escape(p.question)}</h3>'
