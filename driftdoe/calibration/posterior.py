@@ -405,7 +405,8 @@ def plant_linearisation(fleet, p: Posterior, fixed: dict | None = None, *,
     else:
         D = np.array(base, float, copy=True)
         if D.shape != (len(pull), len(names)):
-            raise ValueError(f"base Jacobian of shape {D.shape}: expected {(len(pull), len(names))}")
+            raise ValueError(f"base Jacobian of shape {D.shape}: expected "
+                             f"{(len(pull), len(names))}")
     for j, name in enumerate(names):
         if only is not None and name not in only:
             continue
