@@ -594,10 +594,11 @@ def _tolerance_window(stage: ToleranceWindowStage, ctx: Any) -> Section:
     out_json.write_text(to_json(r) + "\n", encoding="utf-8")
     ctx.artifacts.append(str(out_json))
     tighten = r.sobol.get("tighten_first")
+    # the estimate's answer and indices, replaced by the posterior's where the road model ran
     fields = {"tighten_first": f"{_tolerance_label(tighten)} ({tighten})" if tighten else None,
+              "sensitivity": dict(r.sobol["ST"]) or None,
+              "sensitivity_name": "total Sobol index of the lateral pull",
               **_road_summary(r), **_search_summary(r.optimize)}
-    fields = {"sensitivity": dict(r.sobol["ST"]) or None,
-              "sensitivity_name": "total Sobol index of the lateral pull", **fields}
     ctx.publish("window", WindowResult(
         window=r.label, shares=dict(r.share), ci={k: tuple(v) for k, v in r.ci.items()},
         n=int(r.n), method=str(r.method), **fields))
