@@ -30,8 +30,8 @@ _T_SHOWN_S = 40.0  # the drift-time histogram's right end: longer times are draw
 CAPTIONS = {
     "distribution": "Predicted drift time per lane change of the produced vans, with the "
                     "verdict bands.",
-    "sobol": "Sobol first-order and total indices of the lateral pull, with their 95 % "
-             "intervals.",
+    "sobol": "Sobol first-order and total indices of the lateral pull at the calibration's "
+             "estimate, with their 95 % bootstrap intervals (over its posterior: the table).",
     "tradeoff": "Cost against share of good vans along the cheapest direction; the given and "
                 "the recommended window.",
     "tolerances": "The given against the recommended tolerance of every parameter (the ratio "
